@@ -1,0 +1,25 @@
+"""Analytic controllers of the source documents: baseline policies and residual bases.
+
+No torch or stable-baselines3 imports here. ``make_baseline(env_id, env)`` returns the
+baseline controller for an environment id.
+"""
+
+from __future__ import annotations
+
+from baselines.energy_pumping import EnergyPumpingController, EnergyPumpingGains
+
+_BASELINES = {
+    "hopper_envs/VerticalHop-v0": EnergyPumpingController,
+}
+
+
+def make_baseline(env_id: str, env):
+    """Return the baseline controller for ``env_id``, bound to the unwrapped ``env``."""
+    try:
+        factory = _BASELINES[env_id]
+    except KeyError:
+        raise ValueError(f"env_id={env_id!r} has no baseline; known: {sorted(_BASELINES)}")
+    return factory(env)
+
+
+__all__ = ["EnergyPumpingController", "EnergyPumpingGains", "make_baseline"]

@@ -1,0 +1,267 @@
+"""Shared MuJoCo plumbing for every hopper_envs environment.
+
+``HopperEnvBase`` owns what all tasks share, so task classes only describe their task:
+
+* the model: loaded through :func:`hopper_envs._assets.load_model`, with joints a task
+  locks removed at load time;
+* normalised actions in [-1, 1] scaled to the actuators' ``ctrlrange``, with input checks
+  (wrong shape, NaN or inf raise ``ValueError`` and leave the state untouched; finite
+  out-of-range values are clipped, and costs see the clipped action);
+* the simulation step and fault detection: MuJoCo's automatic reset after a diverged
+  step, or a non-finite state, ends the episode with ``info["physics_error"]``;
+* the reward dictionary: ``reward == sum(info["reward_<term>"])`` exactly;
+* keyframe + seeded-noise resets, ``reset(options=...)`` validation, and pickling that
+  keeps the full simulation state, the task state and the random generator.
+
+Subclasses implement ``_get_obs``, ``_reward_terms``, ``_is_terminated``, ``_task_info``,
+``_sample_command``/``_command_from_options`` and the task bookkeeping hooks.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
+
+from hopper_envs._assets import load_model, model_path
+
+DEFAULT_SIZE = 480
+
+
+class HopperEnvBase(MujocoEnv):
+    """Base class: see the module docstring. Not registered by itself."""
+
+    metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}
+
+    #: joint names the task removes from the model (welded at 0)
+    locked_joints: tuple[str, ...] = ()
+    #: keyframe the episode starts from
+    start_keyframe: str = "stand"
+
+    def __init__(
+        self,
+        xml_file: str,
+        frame_skip: int,
+        reset_noise_scale: float,
+        render_mode: str | None = None,
+        width: int = DEFAULT_SIZE,
+        height: int = DEFAULT_SIZE,
+        camera_name: str | None = None,
+        default_camera_config: dict[str, float] | None = None,
+    ):
+        if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) \
+                or frame_skip < 1:
+            raise ValueError(f"frame_skip must be a positive integer, got {frame_skip!r}")
+        _check_nonnegative("reset_noise_scale", reset_noise_scale)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                f"got {render_mode!r}")
+        self._xml_file = xml_file
+        model_path(xml_file)  # fails here, naming xml_file, if it does not exist
+        self._reset_noise_scale = float(reset_noise_scale)
+
+        MujocoEnv.__init__(
+            self, str(model_path(xml_file)), int(frame_skip), observation_space=None,
+            render_mode=render_mode, width=width, height=height, camera_name=camera_name,
+            default_camera_config=default_camera_config,
+        )
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.dt))}
+
+        self._ctrl_center = self.model.actuator_ctrlrange.mean(axis=1)
+        self._ctrl_half = 0.5 * (self.model.actuator_ctrlrange[:, 1]
+                                 - self.model.actuator_ctrlrange[:, 0])
+        self._action_shape = (self.model.nu,)
+        self._last_action = (0.0,) * self.model.nu
+        self._start_key = self.model.key(self.start_keyframe).id
+        self._init_task()
+        self._obs = self._get_obs()
+        self.observation_space = spaces.Box(
+            -np.inf, np.inf, shape=self._obs.shape, dtype=np.float64)
+
+    # -- model ---------------------------------------------------------------------------
+    def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        model = load_model(self._xml_file, self.locked_joints)
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
+        return model, mujoco.MjData(model)
+
+    def _set_action_space(self) -> spaces.Box:
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.model.nu,), dtype=np.float32)
+        return self.action_space
+
+    @property
+    def actuator_names(self) -> tuple[str, ...]:
+        """Names of the actuators, in action order."""
+        return tuple(self.model.actuator(i).name for i in range(self.model.nu))
+
+    def action_from_ctrl(self, ctrl: np.ndarray) -> np.ndarray:
+        """Map actuator commands (N m, N) to the normalised action space (unclipped)."""
+        return (np.asarray(ctrl, dtype=np.float64) - self._ctrl_center) / self._ctrl_half
+
+    # -- step ----------------------------------------------------------------------------
+    def step(self, action):
+        clipped = self._validate_action(action)
+        self.data.ctrl[:] = self._ctrl_center + self._ctrl_half * np.asarray(clipped)
+        self._last_action = clipped
+        previous_obs = self._obs
+        error = self._simulate()
+        self._update_task()
+        observation = self._get_obs()
+        if error is None and not np.isfinite(observation).all():
+            error = "non-finite observation"
+        if error is not None:
+            observation = previous_obs  # the last finite observation; the episode ends here
+        terms = self._reward_terms(clipped, healthy=error is None)
+        reward = sum(terms.values())
+        terminated = error is not None or self._is_terminated()
+        info = self._info(terms, error)
+        self._obs = observation
+        if self.render_mode == "human":
+            self.render()
+        return observation, reward, terminated, False, info
+
+    def _validate_action(self, action) -> tuple[float, ...]:
+        try:
+            array = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"action must be numeric with shape {self._action_shape}: {exc}")
+        if array.shape != self._action_shape:
+            raise ValueError(
+                f"action has shape {array.shape}, expected {self._action_shape}")
+        values = array.tolist()
+        for v in values:
+            if not math.isfinite(v):
+                raise ValueError(f"action must be finite, got {values}")
+        return tuple(-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in values)
+
+    def _simulate(self) -> str | None:
+        """Advance ``frame_skip`` physics steps; return a fault description or None."""
+        t0 = self.data.time
+        n_bad = self._bad_state_warnings()
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        # MuJoCo resets mjData (time back to 0) when a step diverges: detect it both ways.
+        if self._bad_state_warnings() != n_bad or \
+                self.data.time < t0 + (self.frame_skip - 0.5) * self.model.opt.timestep:
+            return "MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc)"
+        return None
+
+    def _bad_state_warnings(self) -> int:
+        number = self.data.warning.number
+        return int(number[mujoco.mjtWarning.mjWARN_BADQACC]
+                   + number[mujoco.mjtWarning.mjWARN_BADQPOS]
+                   + number[mujoco.mjtWarning.mjWARN_BADQVEL])
+
+    def _info(self, terms: dict[str, float], error: str | None) -> dict[str, Any]:
+        info = {f"reward_{name}": value for name, value in terms.items()}
+        info.update(self._task_info())
+        info["physics_error"] = error
+        return info
+
+    # -- reset ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        command = self._command_from_options(options)  # validated before touching state
+        super(MujocoEnv, self).reset(seed=seed)
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self._start_key)
+        if command is None:
+            command = self._sample_command()
+        self._apply_reset_noise()
+        mujoco.mj_forward(self.model, self.data)
+        self._last_action = (0.0,) * self.model.nu
+        self._init_task(command)
+        self._obs = self._get_obs()
+        info = self._info({name: 0.0 for name in self.reward_term_names}, None)
+        if self.render_mode == "human":
+            self.render()
+        return self._obs, info
+
+    def _apply_reset_noise(self) -> None:
+        s = self._reset_noise_scale
+        self.data.qpos[:] += self.np_random.uniform(-s, s, size=self.model.nq)
+        self.data.qvel[:] += self.np_random.uniform(-s, s, size=self.model.nv)
+
+    # -- pickling ------------------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        physics = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, physics, spec)
+        rng = None if self._np_random is None else self._np_random.bit_generator.state
+        return {
+            "init_kwargs": self._init_kwargs,
+            "physics": physics,
+            "sensordata": self.data.sensordata.copy(),
+            "np_random": rng,
+            "np_random_seed": self._np_random_seed,
+            "task": copy.deepcopy(self._task_state()),
+        }
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(**state["init_kwargs"])
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        mujoco.mj_setState(self.model, self.data, state["physics"], spec)
+        mujoco.mj_forward(self.model, self.data)
+        self.data.sensordata[:] = state["sensordata"]
+        if state["np_random"] is not None:
+            generator = np.random.Generator(np.random.PCG64())
+            generator.bit_generator.state = state["np_random"]
+            self._np_random = generator
+            self._np_random_seed = state["np_random_seed"]
+        self._restore_task_state(state["task"])
+
+    # -- task hooks ----------------------------------------------------------------------
+    reward_term_names: tuple[str, ...] = ()
+
+    def _init_task(self, command: dict[str, float] | None = None) -> None:
+        raise NotImplementedError
+
+    def _task_state(self) -> Any:
+        raise NotImplementedError
+
+    def _restore_task_state(self, state: Any) -> None:
+        raise NotImplementedError
+
+    def _update_task(self) -> None:
+        raise NotImplementedError
+
+    def _get_obs(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        raise NotImplementedError
+
+    def _is_terminated(self) -> bool:
+        raise NotImplementedError
+
+    def _task_info(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def _sample_command(self) -> dict[str, float]:
+        raise NotImplementedError
+
+    def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
+        raise NotImplementedError
+
+
+def _check_nonnegative(name: str, value: float) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+            or not math.isfinite(value) or value < 0:
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+def check_range(name: str, value, lower: float = -math.inf) -> tuple[float, float]:
+    """Validate a ``(low, high)`` constructor argument; raise ``ValueError`` naming it."""
+    try:
+        low, high = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high) of numbers, got {value!r}")
+    if not (math.isfinite(low) and math.isfinite(high)) or low > high or low < lower:
+        raise ValueError(f"{name} must satisfy {lower} <= low <= high, finite; got {value!r}")
+    return low, high
+
+
+check_nonnegative = _check_nonnegative

@@ -1,0 +1,257 @@
+"""Tasks of the planar tailed hopper (``assets/tailed_hopper``).
+
+``TailedHopperEnv`` holds what the hopping tasks share (physics accessors, hop tracking,
+task commands); each task is a thin subclass that names its locked joints, observation,
+reward terms and termination.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+
+from hopper_envs import rewards
+from hopper_envs.envs.base import DEFAULT_SIZE, HopperEnvBase, check_nonnegative, check_range
+from hopper_envs.envs.hop_tracker import HopTracker
+from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
+
+_DEFAULT_XML = "tailed_hopper/scene.xml"
+
+
+class TailedHopperEnv(HopperEnvBase):
+    """Shared base of the tailed-hopper tasks; not registered by itself."""
+
+    #: name of the scalar task command, its ``reset(options=...)`` key and obs entry
+    command_name: str = ""
+
+    def __init__(self, command_range: tuple[float, float], **kwargs):
+        self._command_range = command_range
+        super().__init__(**kwargs)
+
+    # -- task state ----------------------------------------------------------------------
+    def _init_task(self, command: dict[str, float] | None = None) -> None:
+        if not hasattr(self, "physics"):
+            self.physics = TailedHopperPhysics(self.model, self.data)
+        if command is None:
+            command = {self.command_name: float(np.mean(self._command_range))}
+        self.command = dict(command)
+        self.hops = HopTracker(standing_height=self.physics.standing_height())
+        self.hops.start(self.physics)
+
+    def _task_state(self) -> dict[str, Any]:
+        return {"command": self.command, "hops": self.hops, "obs": self._obs,
+                "last_action": self._last_action}
+
+    def _restore_task_state(self, state: dict[str, Any]) -> None:
+        self.command = dict(state["command"])
+        self.hops = dataclasses.replace(state["hops"])
+        self._obs = state["obs"].copy()
+        self._last_action = tuple(state["last_action"])
+
+    def _update_task(self) -> None:
+        self.hops.update(self.physics)
+
+    # -- commands ------------------------------------------------------------------------
+    def _sample_command(self) -> dict[str, float]:
+        low, high = self._command_range
+        return {self.command_name: float(self.np_random.uniform(low, high))}
+
+    def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
+        if options is None or self.command_name not in options:
+            unknown = set(options or ()) - {self.command_name}
+            if unknown:
+                raise ValueError(
+                    f"reset options: unknown keys {sorted(unknown)}; "
+                    f"accepted: {[self.command_name]}")
+            return None
+        unknown = set(options) - {self.command_name}
+        if unknown:
+            raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
+                             f"accepted: {[self.command_name]}")
+        value = options[self.command_name]
+        low, high = self._command_range
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+                or not math.isfinite(value) or not low <= value <= high:
+            raise ValueError(
+                f"reset options: {self.command_name}={value!r} must be a number in "
+                f"[{low}, {high}] (the env's {self.command_name}_range)")
+        return {self.command_name: float(value)}
+
+
+class VerticalHopEnv(TailedHopperEnv):
+    r"""
+    ## Description
+
+    The tailed hopper of ``assets/tailed_hopper`` (a planar, Penn-Jerboa-style robot: body,
+    prismatic spring leg, tail with an end mass) on a vertical guide: body x and pitch and
+    the hip are locked, as in sections 5 and 7 of the hopping-robot document. The only
+    actuator is the tail. A tail torque pushes on the body through the reaction force at the
+    tail pivot, so swinging the tail in phase with the spring pumps energy into the hop
+    (tail energy pumping, eq. (56)-(57)). The task is to hop at a commanded apex height.
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``; finite values outside [-1, 1] are clipped.
+
+    | Num | Action      | Scaled to          | Actuator |
+    |-----|-------------|--------------------|----------|
+    | 0   | tail torque | [-10, 10] N m      | ``tail`` |
+
+    ## Observation Space
+
+    ``Box(-inf, inf, (9,), float64)``; names and slices in ``observation_structure``.
+
+    | Num | Observation                                           | Unit |
+    |-----|-------------------------------------------------------|------|
+    | 0   | torso height above the touchdown height (``rootz``)    | m    |
+    | 1   | torso vertical velocity                               | m/s  |
+    | 2   | leg spring deflection (``leg``), negative compressed  | m    |
+    | 3   | leg spring rate                                       | m/s  |
+    | 4   | tail angle (``tail``), 0 straight back, positive up   | rad  |
+    | 5   | tail rate                                             | rad/s|
+    | 6   | foot contact flag                                     | 0/1  |
+    | 7   | energy apex estimate above the standing height        | m    |
+    | 8   | commanded apex height above the standing height       | m    |
+
+    ## Rewards
+
+    Additive and weighted; ``reward == sum(info["reward_<term>"])``:
+
+    - ``reward_apex``: ``apex_weight * exp(-(e / apex_tolerance)^2)`` where ``e`` is the
+      energy apex estimate (obs 7: ``z + z_dot^2/(2g) + k d^2/(2 m g)``, exact in flight)
+      minus the command. Dense, so the learner sees every control step's effect.
+    - ``reward_alive``: ``healthy_reward`` per step, 0 on a step that ends in a fault.
+    - ``reward_ctrl``: ``-ctrl_cost_weight * sum(action^2)`` on the clipped action.
+
+    ## Starting State
+
+    Keyframe ``drop`` (torso 0.08 m above touchdown height, at rest) plus uniform noise in
+    ``[-reset_noise_scale, reset_noise_scale]`` on every qpos and qvel entry. The command is
+    drawn uniformly from ``target_height_range`` with the env's ``np_random``, or set with
+    ``reset(options={"target_height": h})``.
+
+    ## Episode End
+
+    - Termination: a physics fault (``info["physics_error"]`` is a message). The guide
+      holds the body, so nothing else can fail.
+    - Truncation: 10 s (5000 steps) through ``max_episode_steps`` in the registration.
+
+    ## Info
+
+    ``reward_<term>`` for each term; ``phase`` (``flight``/``compression``/``thrust``),
+    ``hop_count``, ``apex_event`` (an apex in this step), ``last_apex_height`` and
+    ``apex_error`` (last apex minus command, m), ``leg_compression`` (m),
+    ``max_compression`` (latest stance, m), ``apex_estimate``, ``target_height``,
+    ``time`` (s), ``physics_error`` (None or a message).
+
+    ## Arguments
+
+    | Parameter               | Type  | Default                      | Description |
+    |-------------------------|-------|------------------------------|-------------|
+    | ``xml_file``            | str   | ``"tailed_hopper/scene.xml"``| model, absolute or relative to the assets folder |
+    | ``frame_skip``          | int   | 8                            | physics steps (0.25 ms) per control step: 500 Hz |
+    | ``target_height_range`` | pair  | (0.04, 0.10)                 | commanded apex height above standing, m |
+    | ``apex_weight``         | float | 1.0                          | weight of ``reward_apex`` |
+    | ``apex_tolerance``      | float | 0.02                         | width of the apex reward, m |
+    | ``healthy_reward``      | float | 0.1                          | per-step alive reward |
+    | ``ctrl_cost_weight``    | float | 0.05                         | weight of the control cost |
+    | ``reset_noise_scale``   | float | 0.01                         | half-width of the reset noise |
+    | ``render_mode``         | str   | None                         | ``human``, ``rgb_array`` or ``depth_array`` |
+    | ``width``, ``height``   | int   | 480                          | render size, pixels |
+    | ``camera_name``         | str   | ``"side"``                   | ``side`` (tracking) or ``fixed`` |
+
+    ## Version History
+
+    - v0: initial version (hopper_envs 0.1.0).
+    """
+
+    locked_joints = ("rootx", "rooty", "hip", "tail_slide")
+    start_keyframe = "drop"
+    command_name = "target_height"
+    reward_term_names = ("apex", "alive", "ctrl")
+    observation_structure = {
+        "torso_height": 0, "torso_z_velocity": 1, "leg_deflection": 2, "leg_rate": 3,
+        "tail_angle": 4, "tail_rate": 5, "foot_contact": 6, "apex_estimate": 7,
+        "target_height": 8,
+    }
+
+    def __init__(
+        self,
+        xml_file: str = _DEFAULT_XML,
+        frame_skip: int = 8,
+        target_height_range: tuple[float, float] = (0.04, 0.10),
+        apex_weight: float = 1.0,
+        apex_tolerance: float = 0.02,
+        healthy_reward: float = 0.1,
+        ctrl_cost_weight: float = 0.05,
+        reset_noise_scale: float = 0.01,
+        render_mode: str | None = None,
+        width: int = DEFAULT_SIZE,
+        height: int = DEFAULT_SIZE,
+        camera_name: str = "side",
+        default_camera_config: dict[str, float] | None = None,
+    ):
+        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        target_height_range = check_range("target_height_range", target_height_range, 0.0)
+        for name in ("apex_weight", "healthy_reward", "ctrl_cost_weight"):
+            check_nonnegative(name, locals()[name])
+        check_nonnegative("apex_tolerance", apex_tolerance)
+        if apex_tolerance == 0:
+            raise ValueError("apex_tolerance must be > 0, got 0")
+        self._apex_weight = float(apex_weight)
+        self._apex_tolerance = float(apex_tolerance)
+        self._healthy_reward = float(healthy_reward)
+        self._ctrl_cost_weight = float(ctrl_cost_weight)
+        super().__init__(
+            command_range=target_height_range, xml_file=xml_file, frame_skip=frame_skip,
+            reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
+            height=height, camera_name=camera_name,
+            default_camera_config=default_camera_config,
+        )
+
+    @property
+    def target_height(self) -> float:
+        """Commanded apex height above the standing height, m."""
+        return self.command["target_height"]
+
+    def apex_estimate(self) -> float:
+        """Energy apex estimate above the standing height, m."""
+        return self.physics.energy_apex_estimate() - self.hops.standing_height
+
+    def _get_obs(self) -> np.ndarray:
+        p = self.physics
+        return np.array([
+            p.torso_height(), p.torso_z_velocity(), p.leg_deflection(), p.leg_rate(),
+            p.tail_angle(), p.tail_rate(), float(p.foot_in_contact()), self.apex_estimate(),
+            self.target_height,
+        ])
+
+    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        error = self.apex_estimate() - self.target_height
+        return {
+            "apex": self._apex_weight * rewards.gaussian_tracking(error, self._apex_tolerance)
+            if healthy else 0.0,
+            "alive": self._healthy_reward * rewards.reward_alive(healthy),
+            "ctrl": -self._ctrl_cost_weight * rewards.cost_ctrl(action),
+        }
+
+    def _is_terminated(self) -> bool:
+        return False
+
+    def _task_info(self) -> dict[str, Any]:
+        hops = self.hops
+        return {
+            "phase": hops.phase,
+            "hop_count": hops.hop_count,
+            "apex_event": hops.apex_event,
+            "last_apex_height": hops.last_apex,
+            "apex_error": hops.last_apex - self.target_height,
+            "leg_compression": -self.physics.leg_deflection(),
+            "max_compression": hops.max_compression,
+            "apex_estimate": self.apex_estimate(),
+            "target_height": self.target_height,
+            "time": self.data.time,
+        }

@@ -1,0 +1,5 @@
+"""Named physics accessors, one class per robot."""
+
+from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
+
+__all__ = ["TailedHopperPhysics"]

@@ -1,0 +1,172 @@
+"""Named accessors for the tailed hopper (``assets/tailed_hopper``).
+
+Every method returns one physical quantity in SI units. Literal array indices appear only
+here, looked up once from joint, sensor and actuator names, so a change to the MJCF cannot
+silently shift the env, reward or controller code. Joints that a task locked (removed from
+the model) read as 0.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+GRAVITY = 9.81  # m/s^2, matches the MuJoCo default option gravity
+
+
+class TailedHopperPhysics:
+    """Read-only view of a tailed-hopper ``MjModel``/``MjData`` pair."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
+        self.model = model
+        self.data = data
+        self._qpos = {}
+        self._dof = {}
+        for j in range(model.njnt):
+            joint = model.joint(j)
+            self._qpos[joint.name] = int(model.jnt_qposadr[j])
+            self._dof[joint.name] = int(model.jnt_dofadr[j])
+        self._touch = int(model.sensor_adr[model.sensor("foot_touch").id])
+        self._torso = model.body("torso").id
+        self._foot_geom = model.geom("foot").id
+        self._tail_mass_body = model.body("tail_mass").id
+        self.actuator_names = tuple(model.actuator(i).name for i in range(model.nu))
+        # Constants of the hot path, read once.
+        self._k = float(model.jnt_stiffness[model.joint("leg").id])
+        self._spring_scale = self._k / (2.0 * self.sprung_mass() * GRAVITY)
+
+    # -- structure ---------------------------------------------------------------------
+    def has_joint(self, name: str) -> bool:
+        """Whether the joint ``name`` is free in this (possibly reduced) model."""
+        return name in self._qpos
+
+    def _q(self, name: str) -> float:
+        adr = self._qpos.get(name)
+        return 0.0 if adr is None else float(self.data.qpos[adr])
+
+    def _v(self, name: str) -> float:
+        adr = self._dof.get(name)
+        return 0.0 if adr is None else float(self.data.qvel[adr])
+
+    # -- body ----------------------------------------------------------------------------
+    def torso_height(self) -> float:
+        """Torso height above its touchdown height (leg vertical at natural length), m."""
+        return self._q("rootz")
+
+    def torso_z_velocity(self) -> float:
+        """Vertical velocity of the torso, m/s."""
+        return self._v("rootz")
+
+    def torso_x(self) -> float:
+        """Horizontal position of the torso, m."""
+        return self._q("rootx")
+
+    def torso_x_velocity(self) -> float:
+        """Horizontal velocity of the torso, m/s."""
+        return self._v("rootx")
+
+    def body_pitch(self) -> float:
+        """Body pitch, rad, cumulative (never wrapped); positive is nose down."""
+        return self._q("rooty")
+
+    def body_pitch_rate(self) -> float:
+        """Body pitch rate, rad/s."""
+        return self._v("rooty")
+
+    # -- leg -----------------------------------------------------------------------------
+    def hip_angle(self) -> float:
+        """Leg angle relative to the body, rad (0 = perpendicular to the body's long axis)."""
+        return self._q("hip")
+
+    def hip_rate(self) -> float:
+        """Hip angular rate, rad/s."""
+        return self._v("hip")
+
+    def leg_deflection(self) -> float:
+        """Spring deflection l1 - l01, m; negative when compressed."""
+        return self._q("leg")
+
+    def leg_rate(self) -> float:
+        """Spring length rate d(l1)/dt, m/s; negative while compressing."""
+        return self._v("leg")
+
+    def foot_in_contact(self) -> bool:
+        """Whether the foot touches the ground (touch sensor of the last physics step)."""
+        return self.data.sensordata[self._touch] > 0.0
+
+    def foot_force(self) -> float:
+        """Normal force on the foot, N (touch sensor)."""
+        return float(self.data.sensordata[self._touch])
+
+    # -- tail ----------------------------------------------------------------------------
+    def tail_angle(self) -> float:
+        """Tail angle relative to the body, rad (0 = straight back, positive = up)."""
+        return self._q("tail")
+
+    def tail_rate(self) -> float:
+        """Tail angular rate relative to the body, rad/s."""
+        return self._v("tail")
+
+    def tail_retraction(self) -> float:
+        """Tail retraction, m (0 = fully extended)."""
+        return self._q("tail_slide")
+
+    def tail_length(self) -> float:
+        """Pivot-to-tail-mass distance l2 (shortened by the retraction), m."""
+        return self.tail_length_extended() - self.tail_retraction()
+
+    def tail_length_extended(self) -> float:
+        """Pivot-to-tail-mass distance at zero retraction, m."""
+        geom = self.model.geom("tail_mass")
+        return float(-geom.pos[0])
+
+    # -- lumped parameters ------------------------------------------------------------
+    def total_mass(self) -> float:
+        """Mass of the whole robot, kg."""
+        return float(self.model.body_subtreemass[self._torso])
+
+    def sprung_mass(self) -> float:
+        """Mass carried by the leg spring (all but the foot link), kg."""
+        foot = self.model.body("foot").id
+        return self.total_mass() - float(self.model.body_subtreemass[foot])
+
+    def tail_mass(self) -> float:
+        """Tail end mass m2, kg."""
+        return float(self.model.body_mass[self._tail_mass_body])
+
+    def leg_stiffness(self) -> float:
+        """Leg spring stiffness k, N/m."""
+        return self._k
+
+    def leg_damping(self) -> float:
+        """Leg spring damping b_l1, N s/m."""
+        return float(self.model.dof_damping[self._dof["leg"]])
+
+    def leg_compression_limit(self) -> float:
+        """Maximum spring compression, m (positive)."""
+        return float(-self.model.jnt_range[self.model.joint("leg").id][0])
+
+    def standing_height(self) -> float:
+        """Torso height at static equilibrium on the ground, m (``stand`` keyframe)."""
+        key = self.model.key("stand")
+        return float(key.qpos[self._qpos["rootz"]]) if "rootz" in self._qpos else 0.0
+
+    def actuator_limit(self, name: str) -> float:
+        """Symmetric control limit of actuator ``name`` (N m or N)."""
+        return float(self.model.actuator(name).ctrlrange[1])
+
+    # -- derived ---------------------------------------------------------------------
+    def energy_apex_estimate(self) -> float:
+        """Apex height predicted from the vertical mechanical energy, m (torso height).
+
+        h = z + z_dot^2 / (2 g) + k d^2 / (2 m g) with d the leg deflection while the foot
+        is loaded: exact in flight (ballistic torso, tail still) and a lossless, rigid-tail
+        estimate in stance.
+        """
+        z_dot = self.torso_z_velocity()
+        d = self.leg_deflection() if self.foot_in_contact() else 0.0
+        return self.torso_height() + z_dot * z_dot / (2.0 * GRAVITY) + self._spring_scale * d * d
+
+    def state_is_finite(self) -> bool:
+        """Whether qpos and qvel are finite."""
+        return bool(np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all())
