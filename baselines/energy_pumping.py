@@ -42,8 +42,8 @@ class EnergyPumpingGains:
     k_tp: float = 8.0  # N m/rad, flight tail PD, eq. (52)
     k_td: float = 0.4  # N m s/rad, flight tail PD, eq. (52)
     tail_rest: float = 0.0  # rad, tail angle phi2* held in flight
-    k_i: float = 0.5  # 1, per-hop correction: d||x||* = k_i * (apex error converted to m of cycle)
-    correction_limit: float = 0.03  # m, bound on the accumulated correction of ||x||*
+    k_i: float = 1.5  # 1, per-hop correction: d||x||* = k_i * apex error / (d apex / d||x||)
+    correction_limit: float = 0.08  # m, bound on the accumulated correction of ||x||*
 
 
 class EnergyPumpingController:
