@@ -24,4 +24,4 @@ def reward_alive(healthy: bool) -> float:
 
 def cost_ctrl(action: Sequence[float]) -> float:
     """Squared norm of the (clipped, normalised) action; weight it negatively."""
-    return float(sum(a * a for a in action))
+    return float(sum([a * a for a in action]))

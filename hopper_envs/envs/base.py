@@ -76,6 +76,11 @@ class HopperEnvBase(MujocoEnv):
         self._ctrl_center = self.model.actuator_ctrlrange.mean(axis=1)
         self._ctrl_half = 0.5 * (self.model.actuator_ctrlrange[:, 1]
                                  - self.model.actuator_ctrlrange[:, 0])
+        self._ctrl = self.data.ctrl
+        self._ctrl_center_list = self._ctrl_center.tolist()
+        self._ctrl_half_list = self._ctrl_half.tolist()
+        self._reward_keys = tuple(f"reward_{name}" for name in self.reward_term_names)
+        self._min_advance = (self.frame_skip - 0.5) * self.model.opt.timestep
         self._action_shape = (self.model.nu,)
         self._last_action = (0.0,) * self.model.nu
         self._start_key = self.model.key(self.start_keyframe).id
@@ -107,61 +112,61 @@ class HopperEnvBase(MujocoEnv):
     # -- step ----------------------------------------------------------------------------
     def step(self, action):
         clipped = self._validate_action(action)
-        self.data.ctrl[:] = self._ctrl_center + self._ctrl_half * np.asarray(clipped)
+        ctrl = self._ctrl
+        for i, a in enumerate(clipped):
+            ctrl[i] = self._ctrl_center_list[i] + self._ctrl_half_list[i] * a
         self._last_action = clipped
-        previous_obs = self._obs
-        error = self._simulate()
+        # inlined _simulate (hot path): a step that did not advance the clock diverged
+        t0 = self.data.time
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        error = None if self.data.time >= t0 + self._min_advance else self._divergence()
         self._update_task()
-        observation = self._get_obs()
-        if error is None and not np.isfinite(observation).all():
-            error = "non-finite observation"
-        if error is not None:
-            observation = previous_obs  # the last finite observation; the episode ends here
+        observation = self._get_obs() if error is None else self._obs
         terms = self._reward_terms(clipped, healthy=error is None)
         reward = sum(terms.values())
         terminated = error is not None or self._is_terminated()
-        info = self._info(terms, error)
+        info = self._task_info()
+        info.update(zip(self._reward_keys, terms.values()))
+        info["physics_error"] = error
         self._obs = observation
         if self.render_mode == "human":
             self.render()
         return observation, reward, terminated, False, info
 
     def _validate_action(self, action) -> tuple[float, ...]:
-        try:
-            array = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"action must be numeric with shape {self._action_shape}: {exc}")
+        if type(action) is np.ndarray and action.dtype.kind == "f":
+            array = action  # the common case, without a copy
+        else:
+            try:
+                array = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(
+                    f"action must be numeric with shape {self._action_shape}: {exc}")
         if array.shape != self._action_shape:
             raise ValueError(
                 f"action has shape {array.shape}, expected {self._action_shape}")
         values = array.tolist()
+        clipped = []
         for v in values:
             if not math.isfinite(v):
                 raise ValueError(f"action must be finite, got {values}")
-        return tuple(-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in values)
+            clipped.append(-1.0 if v < -1.0 else 1.0 if v > 1.0 else v)
+        return tuple(clipped)
 
-    def _simulate(self) -> str | None:
-        """Advance ``frame_skip`` physics steps; return a fault description or None."""
-        t0 = self.data.time
-        n_bad = self._bad_state_warnings()
-        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
-        # MuJoCo resets mjData (time back to 0) when a step diverges: detect it both ways.
-        if self._bad_state_warnings() != n_bad or \
-                self.data.time < t0 + (self.frame_skip - 0.5) * self.model.opt.timestep:
-            return "MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc)"
-        return None
+    def _divergence(self) -> str:
+        """Describe a diverged step.
 
-    def _bad_state_warnings(self) -> int:
-        number = self.data.warning.number
-        return int(number[mujoco.mjtWarning.mjWARN_BADQACC]
-                   + number[mujoco.mjtWarning.mjWARN_BADQPOS]
-                   + number[mujoco.mjtWarning.mjWARN_BADQVEL])
+        MuJoCo checks every step for NaN, inf or magnitudes above ``mjMAXVAL`` in qpos,
+        qvel and qacc; on a hit it warns and resets ``mjData``, which sets the time back
+        to 0. A step that does not advance the clock by ``frame_skip`` steps therefore
+        diverged; the env reports it instead of continuing from the reset state.
+        """
+        return ("MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc); "
+                f"warnings: {self._warning_summary()}")
 
-    def _info(self, terms: dict[str, float], error: str | None) -> dict[str, Any]:
-        info = {f"reward_{name}": value for name, value in terms.items()}
-        info.update(self._task_info())
-        info["physics_error"] = error
-        return info
+    def _warning_summary(self) -> dict[str, int]:
+        return {w.name: int(self.data.warning[w].number) for w in mujoco.mjtWarning
+                if w.name != "mjNWARNING" and self.data.warning[w].number}
 
     # -- reset ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -175,7 +180,9 @@ class HopperEnvBase(MujocoEnv):
         self._last_action = (0.0,) * self.model.nu
         self._init_task(command)
         self._obs = self._get_obs()
-        info = self._info({name: 0.0 for name in self.reward_term_names}, None)
+        info = self._task_info()
+        info.update((key, 0.0) for key in self._reward_keys)
+        info["physics_error"] = None
         if self.render_mode == "human":
             self.render()
         return self._obs, info

@@ -40,13 +40,14 @@ class HopTracker:
     def start(self, physics: TailedHopperPhysics) -> None:
         """Initialise from the state at reset."""
         self._z, self._z_dot = physics.torso_height(), physics.torso_z_velocity()
-        self.phase = self._phase_of(physics)
+        self.phase = self.phase_of(physics.foot_in_contact(), physics.leg_rate())
         self._stance_start = physics.data.time
 
-    def update(self, physics: TailedHopperPhysics) -> None:
-        """Advance by one control step."""
-        z, z_dot, t = physics.torso_height(), physics.torso_z_velocity(), physics.data.time
-        phase = self._phase_of(physics)
+    def update(self, z: float, z_dot: float, leg_deflection: float, leg_rate: float,
+               in_contact: bool, time: float) -> None:
+        """Advance by one control step, from the torso height and vertical velocity (m,
+        m/s), the spring deflection and rate (m, m/s), foot contact and the time (s)."""
+        phase = self.phase_of(in_contact, leg_rate)
         was_flight = self.phase == FLIGHT
         self.touchdown_event = was_flight and phase != FLIGHT
         self.liftoff_event = not was_flight and phase == FLIGHT
@@ -57,16 +58,17 @@ class HopTracker:
             self.last_apex = apex - self.standing_height
             self.hop_count += 1
         if self.touchdown_event:
-            self._stance_start = t
+            self._stance_start = time
             self.max_compression = 0.0
-        if phase != FLIGHT:
-            self.max_compression = max(self.max_compression, -physics.leg_deflection())
+        if phase != FLIGHT and -leg_deflection > self.max_compression:
+            self.max_compression = -leg_deflection
         if self.liftoff_event:
-            self.stance_duration = t - self._stance_start
+            self.stance_duration = time - self._stance_start
         self.phase, self._z, self._z_dot = phase, z, z_dot
 
     @staticmethod
-    def _phase_of(physics: TailedHopperPhysics) -> str:
-        if not physics.foot_in_contact():
+    def phase_of(in_contact: bool, leg_rate: float) -> str:
+        """The hop phase from foot contact and the spring rate (m/s)."""
+        if not in_contact:
             return FLIGHT
-        return COMPRESSION if physics.leg_rate() < 0.0 else THRUST
+        return COMPRESSION if leg_rate < 0.0 else THRUST

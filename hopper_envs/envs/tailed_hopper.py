@@ -40,21 +40,39 @@ class TailedHopperEnv(HopperEnvBase):
         self.command = dict(command)
         self.hops = HopTracker(standing_height=self.physics.standing_height())
         self.hops.start(self.physics)
+        self._snapshot = self.physics.hop_state() + (
+            self.physics.energy_apex_estimate() - self.hops.standing_height,)
 
     def _task_state(self) -> dict[str, Any]:
         return {"command": self.command, "hops": self.hops, "obs": self._obs,
-                "last_action": self._last_action}
+                "last_action": self._last_action, "snapshot": self._snapshot}
 
     def _restore_task_state(self, state: dict[str, Any]) -> None:
         self.command = dict(state["command"])
         self.hops = dataclasses.replace(state["hops"])
         self._obs = state["obs"].copy()
         self._last_action = tuple(state["last_action"])
+        self._snapshot = tuple(state["snapshot"])
 
     def _update_task(self) -> None:
-        self.hops.update(self.physics)
+        p = self.physics
+        z, z_dot, deflection, rate, tail, tail_rate, contact = p.hop_state()
+        self.hops.update(z, z_dot, deflection, rate, contact, self.data.time)
+        self._snapshot = (z, z_dot, deflection, rate, tail, tail_rate, contact,
+                          p.energy_apex(z, z_dot, deflection, contact)
+                          - self.hops.standing_height)
 
     # -- commands ------------------------------------------------------------------------
+    @property
+    def command_range(self) -> tuple[float, float]:
+        """(low, high) of the task command ``command_name``."""
+        return self._command_range
+
+    def command_options(self, fraction: float) -> dict[str, float]:
+        """``reset`` options that fix the command at ``fraction`` (0..1) of its range."""
+        low, high = self._command_range
+        return {self.command_name: low + float(fraction) * (high - low)}
+
     def _sample_command(self) -> dict[str, float]:
         low, high = self._command_range
         return {self.command_name: float(self.np_random.uniform(low, high))}
@@ -218,19 +236,16 @@ class VerticalHopEnv(TailedHopperEnv):
         return self.command["target_height"]
 
     def apex_estimate(self) -> float:
-        """Energy apex estimate above the standing height, m."""
-        return self.physics.energy_apex_estimate() - self.hops.standing_height
+        """Energy apex estimate above the standing height, m (as of the latest step)."""
+        return self._snapshot[7]
 
     def _get_obs(self) -> np.ndarray:
-        p = self.physics
-        return np.array([
-            p.torso_height(), p.torso_z_velocity(), p.leg_deflection(), p.leg_rate(),
-            p.tail_angle(), p.tail_rate(), float(p.foot_in_contact()), self.apex_estimate(),
-            self.target_height,
-        ])
+        z, z_dot, deflection, rate, tail, tail_rate, contact, apex = self._snapshot
+        return np.array([z, z_dot, deflection, rate, tail, tail_rate,
+                         1.0 if contact else 0.0, apex, self.command["target_height"]])
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        error = self.apex_estimate() - self.target_height
+        error = self._snapshot[7] - self.command["target_height"]
         return {
             "apex": self._apex_weight * rewards.gaussian_tracking(error, self._apex_tolerance)
             if healthy else 0.0,
@@ -242,16 +257,16 @@ class VerticalHopEnv(TailedHopperEnv):
         return False
 
     def _task_info(self) -> dict[str, Any]:
-        hops = self.hops
+        hops, target = self.hops, self.command["target_height"]
         return {
             "phase": hops.phase,
             "hop_count": hops.hop_count,
             "apex_event": hops.apex_event,
             "last_apex_height": hops.last_apex,
-            "apex_error": hops.last_apex - self.target_height,
-            "leg_compression": -self.physics.leg_deflection(),
+            "apex_error": hops.last_apex - target,
+            "leg_compression": -self._snapshot[2],
             "max_compression": hops.max_compression,
-            "apex_estimate": self.apex_estimate(),
-            "target_height": self.target_height,
+            "apex_estimate": self._snapshot[7],
+            "target_height": target,
             "time": self.data.time,
         }

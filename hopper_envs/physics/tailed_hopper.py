@@ -17,18 +17,26 @@ GRAVITY = 9.81  # m/s^2, matches the MuJoCo default option gravity
 class TailedHopperPhysics:
     """Read-only view of a tailed-hopper ``MjModel``/``MjData`` pair."""
 
+    #: the robot's hinge and slide joints; a task may have removed (locked) some of them
+    JOINTS = ("rootx", "rootz", "rooty", "hip", "leg", "tail", "tail_slide")
+
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
         self.model = model
         self.data = data
-        self._qpos = {}
-        self._dof = {}
+        # Views stay valid for the life of ``data``; -1 marks a locked joint.
+        self._qpos_view, self._qvel_view = data.qpos, data.qvel
+        self._qpos, self._dof = {}, {}
         for j in range(model.njnt):
-            joint = model.joint(j)
-            self._qpos[joint.name] = int(model.jnt_qposadr[j])
-            self._dof[joint.name] = int(model.jnt_dofadr[j])
+            name = model.joint(j).name
+            self._qpos[name] = int(model.jnt_qposadr[j])
+            self._dof[name] = int(model.jnt_dofadr[j])
+        (self._q_rootx, self._q_rootz, self._q_rooty, self._q_hip, self._q_leg, self._q_tail,
+         self._q_tail_slide) = (self._qpos.get(n, -1) for n in self.JOINTS)
+        (self._v_rootx, self._v_rootz, self._v_rooty, self._v_hip, self._v_leg, self._v_tail,
+         self._v_tail_slide) = (self._dof.get(n, -1) for n in self.JOINTS)
+        self._sensordata = data.sensordata
         self._touch = int(model.sensor_adr[model.sensor("foot_touch").id])
         self._torso = model.body("torso").id
-        self._foot_geom = model.geom("foot").id
         self._tail_mass_body = model.body("tail_mass").id
         self.actuator_names = tuple(model.actuator(i).name for i in range(model.nu))
         # Constants of the hot path, read once.
@@ -40,76 +48,74 @@ class TailedHopperPhysics:
         """Whether the joint ``name`` is free in this (possibly reduced) model."""
         return name in self._qpos
 
-    def _q(self, name: str) -> float:
-        adr = self._qpos.get(name)
-        return 0.0 if adr is None else float(self.data.qpos[adr])
+    def _q(self, adr: int) -> float:
+        return float(self._qpos_view[adr]) if adr >= 0 else 0.0
 
-    def _v(self, name: str) -> float:
-        adr = self._dof.get(name)
-        return 0.0 if adr is None else float(self.data.qvel[adr])
+    def _v(self, adr: int) -> float:
+        return float(self._qvel_view[adr]) if adr >= 0 else 0.0
 
     # -- body ----------------------------------------------------------------------------
     def torso_height(self) -> float:
         """Torso height above its touchdown height (leg vertical at natural length), m."""
-        return self._q("rootz")
+        return self._q(self._q_rootz)
 
     def torso_z_velocity(self) -> float:
         """Vertical velocity of the torso, m/s."""
-        return self._v("rootz")
+        return self._v(self._v_rootz)
 
     def torso_x(self) -> float:
         """Horizontal position of the torso, m."""
-        return self._q("rootx")
+        return self._q(self._q_rootx)
 
     def torso_x_velocity(self) -> float:
         """Horizontal velocity of the torso, m/s."""
-        return self._v("rootx")
+        return self._v(self._v_rootx)
 
     def body_pitch(self) -> float:
         """Body pitch, rad, cumulative (never wrapped); positive is nose down."""
-        return self._q("rooty")
+        return self._q(self._q_rooty)
 
     def body_pitch_rate(self) -> float:
         """Body pitch rate, rad/s."""
-        return self._v("rooty")
+        return self._v(self._v_rooty)
 
     # -- leg -----------------------------------------------------------------------------
     def hip_angle(self) -> float:
         """Leg angle relative to the body, rad (0 = perpendicular to the body's long axis)."""
-        return self._q("hip")
+        return self._q(self._q_hip)
 
     def hip_rate(self) -> float:
         """Hip angular rate, rad/s."""
-        return self._v("hip")
+        return self._v(self._v_hip)
 
     def leg_deflection(self) -> float:
         """Spring deflection l1 - l01, m; negative when compressed."""
-        return self._q("leg")
+        return self._q(self._q_leg)
 
     def leg_rate(self) -> float:
         """Spring length rate d(l1)/dt, m/s; negative while compressing."""
-        return self._v("leg")
+        return self._v(self._v_leg)
 
     def foot_in_contact(self) -> bool:
         """Whether the foot touches the ground (touch sensor of the last physics step)."""
-        return self.data.sensordata[self._touch] > 0.0
+        return self._sensordata[self._touch] > 0.0
 
     def foot_force(self) -> float:
         """Normal force on the foot, N (touch sensor)."""
-        return float(self.data.sensordata[self._touch])
+        return float(self._sensordata[self._touch])
 
     # -- tail ----------------------------------------------------------------------------
     def tail_angle(self) -> float:
         """Tail angle relative to the body, rad (0 = straight back, positive = up)."""
-        return self._q("tail")
+        return self._q(self._q_tail)
 
     def tail_rate(self) -> float:
         """Tail angular rate relative to the body, rad/s."""
-        return self._v("tail")
+        return self._v(self._v_tail)
 
     def tail_retraction(self) -> float:
         """Tail retraction, m (0 = fully extended)."""
-        return self._q("tail_slide")
+        return self._q(self._q_tail_slide)
 
     def tail_length(self) -> float:
         """Pivot-to-tail-mass distance l2 (shortened by the retraction), m."""
@@ -155,6 +161,15 @@ class TailedHopperPhysics:
         """Symmetric control limit of actuator ``name`` (N m or N)."""
         return float(self.model.actuator(name).ctrlrange[1])
 
+    def hop_state(self) -> tuple[float, float, float, float, float, float, bool]:
+        """(torso height m, torso z velocity m/s, leg deflection m, leg rate m/s, tail angle
+        rad, tail rate rad/s, foot contact) in one read: the per-step hot path of the
+        hopping tasks. Needs the ``rootz``, ``leg`` and ``tail`` joints."""
+        q, v = self._qpos_view, self._qvel_view
+        return (float(q[self._q_rootz]), float(v[self._v_rootz]), float(q[self._q_leg]),
+                float(v[self._v_leg]), float(q[self._q_tail]), float(v[self._v_tail]),
+                self._sensordata[self._touch] > 0.0)
+
     # -- derived ---------------------------------------------------------------------
     def energy_apex_estimate(self) -> float:
         """Apex height predicted from the vertical mechanical energy, m (torso height).
@@ -163,9 +178,14 @@ class TailedHopperPhysics:
         is loaded: exact in flight (ballistic torso, tail still) and a lossless, rigid-tail
         estimate in stance.
         """
-        z_dot = self.torso_z_velocity()
-        d = self.leg_deflection() if self.foot_in_contact() else 0.0
-        return self.torso_height() + z_dot * z_dot / (2.0 * GRAVITY) + self._spring_scale * d * d
+        return self.energy_apex(self.torso_height(), self.torso_z_velocity(),
+                                self.leg_deflection(), self.foot_in_contact())
+
+    def energy_apex(self, z: float, z_dot: float, deflection: float,
+                    in_contact: bool) -> float:
+        """``energy_apex_estimate`` from given torso height, velocity and deflection."""
+        spring = self._spring_scale * deflection * deflection if in_contact else 0.0
+        return z + z_dot * z_dot / (2.0 * GRAVITY) + spring
 
     def state_is_finite(self) -> bool:
         """Whether qpos and qvel are finite."""

@@ -1,0 +1,101 @@
+"""Plots (PNG) of evaluated episodes, one function per env."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
+    """Apex height per hop against the command; spring phase portrait with the predicted
+    limit cycle (the document's fig. 13)."""
+    from baselines.energy_pumping import EnergyPumpingController
+
+    plt = _pyplot()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+
+    fig, axes = plt.subplots(1, len(results), figsize=(5.5 * len(results), 4), squeeze=False,
+                             sharey=True)
+    for ax, (name, episodes) in zip(axes[0], results.items()):
+        cmap = plt.get_cmap("viridis")
+        for i, ep in enumerate(episodes):
+            color = cmap(i / max(1, len(episodes) - 1))
+            times = [s["time"] for s in ep.steps if s["apex_event"]]
+            apexes = [s["last_apex_height"] for s in ep.steps if s["apex_event"]]
+            command = ep.steps[0]["target_height"]
+            ax.plot(times, apexes, ".-", color=color, lw=0.8, ms=3)
+            ax.axhline(command, color=color, lw=0.6, ls="--")
+        ax.axvline(2.0, color="k", lw=0.6, ls=":")
+        ax.set(title=f"{name}: apex per hop (dashed: command)", xlabel="time (s)",
+               ylabel="apex above standing (m)")
+    fig.tight_layout()
+    path = out_dir / "apex_per_hop.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+    u = env.unwrapped
+    controller = EnergyPumpingController(u)
+    idx = u.observation_structure
+    fig, axes = plt.subplots(1, len(results), figsize=(5 * len(results), 4.6), squeeze=False)
+    for ax, (name, episodes) in zip(axes[0], results.items()):
+        for ep in (episodes[0], episodes[len(episodes) // 2], episodes[-1]):
+            obs = np.array(ep.observations)
+            stance = obs[:, idx["foot_contact"]] > 0.5
+            t = np.array([s["time"] for s in ep.steps])
+            late = stance & (t > 2.0)
+            x1 = obs[:, idx["leg_deflection"]] + controller.static_compression
+            x2 = obs[:, idx["leg_rate"]] / controller.omega
+            line, = ax.plot(x1[late], x2[late], ".", ms=1.5, alpha=0.6)
+            radius = controller.feedforward_cycle(ep.steps[0]["target_height"],
+                                                  u.hops.standing_height)
+            phi = np.linspace(0, 2 * math.pi, 200)
+            ax.plot(radius * np.cos(phi), radius * np.sin(phi), color=line.get_color(), lw=1,
+                    label=f"command {ep.steps[0]['target_height']:.3f} m")
+        ax.axvline(controller.static_compression, color="k", lw=0.6, ls=":",
+                   label="natural length")
+        ax.set_aspect("equal")
+        ax.set(title=f"{name}: stance phase portrait", xlabel="x1 = l - l0 + mg/k (m)",
+               ylabel="x2 = l_dot / omega (m)")
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    path = out_dir / "phase_portrait.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+    return written
+
+
+def learning_curves(curves: dict[str, Path], out_path: Path) -> Path | None:
+    """EvalCallback returns against environment steps, one line per run."""
+    if not curves:
+        return None
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, npz in curves.items():
+        data = np.load(npz)
+        mean, std = data["results"].mean(axis=1), data["results"].std(axis=1)
+        ax.plot(data["timesteps"], mean, label=name)
+        ax.fill_between(data["timesteps"], mean - std, mean + std, alpha=0.2)
+    ax.set(xlabel="environment steps", ylabel="evaluation return", title="learning curves")
+    ax.legend()
+    fig.tight_layout()
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out_path, dpi=110)
+    plt.close(fig)
+    return out_path
+
+
+PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop}

@@ -1,0 +1,79 @@
+"""One loop for every policy: seeded episodes, per-step records, episode metrics."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from eval.metrics import METRICS
+
+
+@dataclass
+class Episode:
+    seed: int
+    options: dict
+    steps: list[dict] = field(default_factory=list)
+    observations: list[np.ndarray] = field(default_factory=list)
+    episode_return: float = 0.0
+    terminated: bool = False
+    physics_error: str | None = None
+    metrics: dict = field(default_factory=dict)
+
+    def record(self) -> dict:
+        """The JSON record of this episode."""
+        return {"seed": self.seed, "options": self.options, "return": self.episode_return,
+                "length": len(self.steps), "terminated": self.terminated,
+                "physics_error": self.physics_error, **self.metrics}
+
+
+def command_grid(env, episodes: int) -> list[dict]:
+    """Reset options spreading the episodes' commands evenly over the command range."""
+    unwrapped = env.unwrapped
+    if not hasattr(unwrapped, "command_options"):
+        return [{} for _ in range(episodes)]
+    fractions = np.linspace(0.0, 1.0, episodes) if episodes > 1 else [0.5]
+    return [unwrapped.command_options(f) for f in fractions]
+
+
+def run_episode(env, policy, env_id: str, seed: int, options: dict,
+                on_step=None) -> Episode:
+    """Run one episode; ``on_step(env, obs, info)`` is called after reset and each step."""
+    metric_fn, keys, _ = METRICS[env_id]
+    episode = Episode(seed=seed, options=options)
+    observation, info = env.reset(seed=seed, options=options or None)
+    policy.reset(env, seed)
+    if on_step is not None:
+        on_step(env, observation, info)
+    while True:
+        action = policy.act(env, observation)
+        observation, reward, terminated, truncated, info = env.step(action)
+        episode.episode_return += float(reward)
+        episode.steps.append({k: info[k] for k in keys})
+        episode.observations.append(observation)
+        if on_step is not None:
+            on_step(env, observation, info)
+        if terminated or truncated:
+            episode.terminated = bool(terminated)
+            episode.physics_error = info.get("physics_error")
+            break
+    episode.metrics = metric_fn(episode.steps, not episode.terminated)
+    return episode
+
+
+def summarize(episodes: list[Episode], env_id: str) -> dict:
+    """``return_mean/std``, ``success_rate`` and mean/std of every metric."""
+    returns = np.array([e.episode_return for e in episodes])
+    out = {"episodes": len(episodes), "return_mean": float(returns.mean()),
+           "return_std": float(returns.std()),
+           "success_rate": float(np.mean([e.metrics["success"] for e in episodes]))}
+    for key in episodes[0].metrics:
+        if key == "success":
+            continue
+        values = np.array([e.metrics[key] for e in episodes], dtype=float)
+        finite = values[np.isfinite(values)]
+        out[key] = float(finite.mean()) if finite.size else math.nan
+        out[f"{key}_std"] = float(finite.std()) if finite.size else math.nan
+    out["falls"] = float(sum(e.metrics.get("falls", 0.0) for e in episodes))
+    return out

@@ -1,0 +1,21 @@
+# SAC hyperparameters keyed by env id (rl-baselines3-zoo format); see ppo.yml.
+default: &default
+  policy: MlpPolicy
+  n_envs: 1
+  n_timesteps: 50000
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  learning_rate: 0.0003
+  buffer_size: 300000
+  batch_size: 256
+  learning_starts: 1000
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  policy_kwargs: "dict(log_std_init=-2.0, net_arch=[128, 128])"
+  residual_scale: 0.3
+  env_kwargs: {}
+
+hopper_envs/VerticalHop-v0:
+  <<: *default

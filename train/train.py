@@ -1,0 +1,272 @@
+"""Train a PPO or SAC policy, alone or as a residual on the env's analytic baseline.
+
+    python -m train --env hopper_envs/VerticalHop-v0 --algo ppo --residual --seed 0
+
+Hyperparameters come from ``train/hyperparams/<algo>.yml`` keyed by env id (rl-zoo
+format). Each run folder (layout in ``train/runs.py``) records ``config.yml``,
+``args.yml``, ``command.txt`` and ``run.json``, writes atomic checkpoints with the
+VecNormalize statistics (and SAC's replay buffer), the EvalCallback's best model and
+learning curve, TensorBoard logs with every ``reward_*`` term, and the final model.
+``--resume RUN`` continues from the newest complete checkpoint of RUN.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+import time
+from collections import defaultdict
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams"
+#: keys of the yml block that are ours or rl-zoo's, not the algorithm's constructor's
+_NON_ALGO_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "residual_scale",
+                  "env_kwargs", "policy_kwargs")
+EVAL_SEED = 5000  # seed of the EvalCallback's env; eval's test seeds start at 10000
+
+
+@dataclass
+class Args:
+    env: str
+    algo: str
+    residual: bool = False
+    seed: int = 0
+    timesteps: int | None = None
+    n_envs: int | None = None
+    resume: str | None = None
+    log_dir: str = "runs"
+    run_name: str | None = None
+    checkpoint_freq: int = 50_000
+    eval_freq: int = 50_000
+    eval_episodes: int = 2
+    keep_checkpoints: int = 2
+    progress_bar: bool = True
+    verbose: int = 0
+    threads: int = 1
+
+
+def parse_args(argv=None) -> Args:
+    p = argparse.ArgumentParser(prog="python -m train", description=__doc__.split("\n")[0])
+    p.add_argument("--env", required=True, help="env id, e.g. hopper_envs/VerticalHop-v0")
+    p.add_argument("--algo", required=True, choices=["ppo", "sac"])
+    p.add_argument("--residual", action="store_true",
+                   help="learn a residual on the env's analytic baseline")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timesteps", type=int, default=None,
+                   help="total environment steps (default: n_timesteps of the yml)")
+    p.add_argument("--n-envs", type=int, default=None)
+    p.add_argument("--resume", default=None, help="run folder to continue")
+    p.add_argument("--log-dir", default="runs")
+    p.add_argument("--run-name", default=None)
+    p.add_argument("--checkpoint-freq", type=int, default=50_000, help="env steps")
+    p.add_argument("--eval-freq", type=int, default=50_000, help="env steps")
+    p.add_argument("--eval-episodes", type=int, default=2)
+    p.add_argument("--keep-checkpoints", type=int, default=2)
+    p.add_argument("--no-progress-bar", dest="progress_bar", action="store_false")
+    p.add_argument("--verbose", type=int, default=0)
+    p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
+    ns = p.parse_args(argv)
+    args = Args(**vars(ns))
+    for name in ("timesteps", "n_envs", "checkpoint_freq", "eval_freq", "eval_episodes",
+                 "keep_checkpoints"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            p.error(f"--{name.replace('_', '-')} must be >= 1, got {value}")
+    return args
+
+
+def load_hyperparams(algo: str, env_id: str) -> dict:
+    """The yml block for ``env_id`` (YAML anchors resolved)."""
+    table = yaml.safe_load((HYPERPARAMS / f"{algo}.yml").read_text())
+    if env_id not in table:
+        known = sorted(k for k in table if k != "default")
+        raise SystemExit(f"--env {env_id!r}: no entry in {algo}.yml; known: {known}")
+    return dict(table[env_id])
+
+
+def _expression(text) -> dict:
+    """Evaluate an rl-zoo ``dict(...)`` expression (no builtins)."""
+    if isinstance(text, dict):
+        return text
+    return eval(text, {"__builtins__": {}}, {"dict": dict})  # noqa: S307 (trusted yml)
+
+
+def main(argv=None) -> Path:
+    args = parse_args(argv)
+    import torch
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from train import runs
+
+    torch.set_num_threads(args.threads)
+    algo_cls = {"ppo": PPO, "sac": SAC}[args.algo]
+    if args.resume:
+        run_dir = Path(args.resume)
+        saved = yaml.safe_load((run_dir / "args.yml").read_text())
+        if (saved["env"], saved["algo"], saved["residual"]) != (args.env, args.algo,
+                                                                args.residual):
+            raise SystemExit(f"--resume {run_dir}: run was {saved['env']} {saved['algo']} "
+                             f"residual={saved['residual']}, not what the arguments ask")
+        config = yaml.safe_load((run_dir / "config.yml").read_text())
+    else:
+        config = load_hyperparams(args.algo, args.env)
+        if args.timesteps is not None:
+            config["n_timesteps"] = args.timesteps
+        if args.n_envs is not None:
+            config["n_envs"] = args.n_envs
+        name = args.run_name or "{}__{}{}__{}__{}".format(
+            args.env.split("/")[-1], args.algo, "_residual" if args.residual else "",
+            args.seed, time.strftime("%Y%m%d-%H%M%S"))
+        run_dir = Path(args.log_dir) / name
+        run_dir.mkdir(parents=True, exist_ok=False)
+        (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+        (run_dir / "args.yml").write_text(yaml.safe_dump(asdict(args), sort_keys=False))
+        (run_dir / "command.txt").write_text(
+            "python -m train " + shlex.join(sys.argv[1:] if argv is None else argv) + "\n")
+        (run_dir / "run.json").write_text(json.dumps({
+            "env_id": args.env, "algo": args.algo, "residual": args.residual,
+            "residual_scale": config["residual_scale"] if args.residual else 0.0,
+            "env_kwargs": config.get("env_kwargs") or {}, "seed": args.seed,
+            "n_timesteps": config["n_timesteps"],
+        }, indent=2) + "\n")
+
+    env_kwargs = config.get("env_kwargs") or {}
+    scale = config["residual_scale"] if args.residual else 0.0
+
+    def env_fn():
+        return runs.make_env(args.env, env_kwargs, args.residual, scale)
+
+    normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
+        else None
+    venv = make_vec_env(env_fn, n_envs=config["n_envs"], seed=args.seed,
+                        vec_env_cls=DummyVecEnv)
+    eval_venv = make_vec_env(env_fn, n_envs=1, seed=EVAL_SEED, vec_env_cls=DummyVecEnv)
+
+    checkpoint = runs.newest_checkpoint(run_dir) if args.resume else None
+    if args.resume and checkpoint is None:
+        raise SystemExit(f"--resume {run_dir}: no complete checkpoint to resume from")
+    if normalize is not None:
+        if checkpoint is not None and (checkpoint / "vecnormalize.pkl").is_file():
+            venv = VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), venv)
+            venv.training = True
+        else:
+            venv = VecNormalize(venv, **normalize)
+        eval_venv = VecNormalize(eval_venv, training=False, norm_obs=venv.norm_obs,
+                                 norm_reward=False)
+
+    if checkpoint is not None:
+        model = algo_cls.load(checkpoint / "model.zip", env=venv, device="cpu",
+                              tensorboard_log=str(run_dir / "tb"))
+        if args.algo == "sac" and (checkpoint / "replay_buffer.pkl").is_file():
+            model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+        done = model.num_timesteps
+    else:
+        algo_kwargs = {k: v for k, v in config.items() if k not in _NON_ALGO_KEYS}
+        model = algo_cls(config["policy"], venv, seed=args.seed, device="cpu",
+                         verbose=args.verbose, tensorboard_log=str(run_dir / "tb"),
+                         policy_kwargs=_expression(config.get("policy_kwargs", "dict()")),
+                         **algo_kwargs)
+        done = 0
+
+    remaining = max(0, int(config["n_timesteps"]) - done)
+    callbacks = CallbackList([
+        RewardTermLogger(),
+        CheckpointCallback(run_dir, args.checkpoint_freq, args.keep_checkpoints,
+                           replay_buffer=args.algo == "sac"),
+        EvalCallback(eval_venv, n_eval_episodes=args.eval_episodes,
+                     eval_freq=max(1, args.eval_freq // config["n_envs"]),
+                     log_path=str(run_dir), best_model_save_path=str(run_dir / "best"),
+                     deterministic=True, verbose=args.verbose,
+                     callback_on_new_best=SaveVecNormalize(run_dir / "best")),
+    ])
+    model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=False,
+                progress_bar=args.progress_bar, tb_log_name="run")
+    final = run_dir / "final"
+    final.mkdir(exist_ok=True)
+    model.save(final / "model.zip")
+    if isinstance(venv, VecNormalize):
+        venv.save(str(final / "vecnormalize.pkl"))
+    runs.write_checkpoint(run_dir / "checkpoints", model.num_timesteps, model,
+                          venv if isinstance(venv, VecNormalize) else None,
+                          replay_buffer=args.algo == "sac")
+    runs.prune_checkpoints(run_dir, args.keep_checkpoints)
+    print(f"run folder: {run_dir}  ({model.num_timesteps} steps)")
+    venv.close()
+    eval_venv.close()
+    return run_dir
+
+
+# -- callbacks (imported lazily with SB3) ---------------------------------------------------
+from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
+
+
+class RewardTermLogger(BaseCallback):
+    """Log the mean of every ``info["reward_<term>"]`` as ``reward/<term>``."""
+
+    def __init__(self):
+        super().__init__()
+        self._sums: dict[str, float] = defaultdict(float)
+        self._count = 0
+
+    def _on_step(self) -> bool:
+        for info in self.locals.get("infos", ()):
+            for key, value in info.items():
+                if key.startswith("reward_"):
+                    self._sums[key[len("reward_"):]] += float(value)
+            self._count += 1
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self._count:
+            for term, total in self._sums.items():
+                self.logger.record(f"reward/{term}", total / self._count)
+        self._sums.clear()
+        self._count = 0
+
+
+class CheckpointCallback(BaseCallback):
+    """Atomic checkpoints (model, VecNormalize, replay buffer) every ``freq`` env steps."""
+
+    def __init__(self, run_dir: Path, freq: int, keep: int, replay_buffer: bool):
+        super().__init__()
+        self.run_dir, self.freq, self.keep = Path(run_dir), int(freq), int(keep)
+        self.replay_buffer = replay_buffer
+        self._next = None
+
+    def _on_step(self) -> bool:
+        from train import runs
+
+        if self._next is None:
+            self._next = (self.num_timesteps // self.freq + 1) * self.freq
+        if self.num_timesteps >= self._next:
+            runs.write_checkpoint(self.run_dir / "checkpoints", self.num_timesteps, self.model,
+                                  self.model.get_vec_normalize_env(), self.replay_buffer)
+            runs.prune_checkpoints(self.run_dir, self.keep)
+            self._next += self.freq
+        return True
+
+
+class SaveVecNormalize(BaseCallback):
+    """Save the training VecNormalize statistics next to EvalCallback's best model."""
+
+    def __init__(self, folder: Path):
+        super().__init__()
+        self.folder = Path(folder)
+
+    def _on_step(self) -> bool:
+        vec = self.model.get_vec_normalize_env()
+        if vec is not None:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            tmp = self.folder / ".vecnormalize.pkl.tmp"
+            vec.save(str(tmp))
+            tmp.replace(self.folder / "vecnormalize.pkl")
+        return True
