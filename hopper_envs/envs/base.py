@@ -31,6 +31,9 @@ from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from hopper_envs._assets import load_model, model_path
 
 DEFAULT_SIZE = 480
+#: observation bound: MuJoCo treats |qpos|, |qvel| above mjMAXVAL = 1e10 as diverged (and the
+#: env then ends the episode), so the state entries of an observation stay within it
+OBS_BOUND = 1e10
 
 
 class HopperEnvBase(MujocoEnv):
@@ -87,7 +90,7 @@ class HopperEnvBase(MujocoEnv):
         self._init_task()
         self._obs = self._get_obs()
         self.observation_space = spaces.Box(
-            -np.inf, np.inf, shape=self._obs.shape, dtype=np.float64)
+            -OBS_BOUND, OBS_BOUND, shape=self._obs.shape, dtype=np.float64)
 
     # -- model ---------------------------------------------------------------------------
     def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
@@ -118,8 +121,11 @@ class HopperEnvBase(MujocoEnv):
         self._last_action = clipped
         # inlined _simulate (hot path): a step that did not advance the clock diverged
         t0 = self.data.time
+        n_bad = self._bad_state_warnings() if t0 < self._min_advance else 0
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         error = None if self.data.time >= t0 + self._min_advance else self._divergence()
+        if error is None and t0 < self._min_advance and self._bad_state_warnings() != n_bad:
+            error = self._divergence()  # diverged in the first physics step after t = 0
         self._update_task()
         observation = self._get_obs() if error is None else self._obs
         terms = self._reward_terms(clipped, healthy=error is None)
@@ -159,14 +165,22 @@ class HopperEnvBase(MujocoEnv):
         MuJoCo checks every step for NaN, inf or magnitudes above ``mjMAXVAL`` in qpos,
         qvel and qacc; on a hit it warns and resets ``mjData``, which sets the time back
         to 0. A step that does not advance the clock by ``frame_skip`` steps therefore
-        diverged; the env reports it instead of continuing from the reset state.
+        diverged; the env reports it instead of continuing from the reset state. (MuJoCo
+        integrates the step it reset in, so from t = 0 the clock alone cannot tell: the
+        first control step of an episode also compares MuJoCo's warning counters.)
         """
         return ("MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc); "
                 f"warnings: {self._warning_summary()}")
 
+    def _bad_state_warnings(self) -> int:
+        number = self.data.warning.number
+        return int(number[mujoco.mjtWarning.mjWARN_BADQACC]
+                   + number[mujoco.mjtWarning.mjWARN_BADQPOS]
+                   + number[mujoco.mjtWarning.mjWARN_BADQVEL])
+
     def _warning_summary(self) -> dict[str, int]:
-        return {w.name: int(self.data.warning[w].number) for w in mujoco.mjtWarning
-                if w.name != "mjNWARNING" and self.data.warning[w].number}
+        numbers = self.data.warning.number
+        return {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(numbers) if n}
 
     # -- reset ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):

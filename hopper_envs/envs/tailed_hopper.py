@@ -120,7 +120,8 @@ class VerticalHopEnv(TailedHopperEnv):
 
     ## Observation Space
 
-    ``Box(-inf, inf, (9,), float64)``; names and slices in ``observation_structure``.
+    ``Box(-1e10, 1e10, (9,), float64)`` (1e10 is MuJoCo's divergence bound, ``mjMAXVAL``);
+    indices by name in ``observation_structure``.
 
     | Num | Observation                                           | Unit |
     |-----|-------------------------------------------------------|------|
@@ -161,7 +162,7 @@ class VerticalHopEnv(TailedHopperEnv):
 
     ``reward_<term>`` for each term; ``phase`` (``flight``/``compression``/``thrust``),
     ``hop_count``, ``apex_event`` (an apex in this step), ``last_apex_height`` and
-    ``apex_error`` (last apex minus command, m), ``leg_compression`` (m),
+    ``apex_error`` (last apex minus command, m; both 0 until ``hop_count >= 1``), ``leg_compression`` (m),
     ``max_compression`` (latest stance, m), ``apex_estimate``, ``target_height``,
     ``time`` (s), ``physics_error`` (None or a message).
 
@@ -262,8 +263,8 @@ class VerticalHopEnv(TailedHopperEnv):
             "phase": hops.phase,
             "hop_count": hops.hop_count,
             "apex_event": hops.apex_event,
-            "last_apex_height": hops.last_apex,
-            "apex_error": hops.last_apex - target,
+            "last_apex_height": hops.last_apex if hops.hop_count else 0.0,
+            "apex_error": hops.last_apex - target if hops.hop_count else 0.0,
             "leg_compression": -self._snapshot[2],
             "max_compression": hops.max_compression,
             "apex_estimate": self._snapshot[7],

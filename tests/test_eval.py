@@ -1,0 +1,54 @@
+"""The eval CLI, recordings and the benchmark command, on one short episode."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _eval(*args, timeout=300):
+    done = subprocess.run([sys.executable, "-m", "eval", *args], capture_output=True,
+                          text=True, timeout=timeout, cwd=ROOT,
+                          env={**__import__("os").environ, "MUJOCO_GL": "egl"})
+    assert done.returncode == 0, done.stderr[-3000:]
+    return done
+
+
+@pytest.mark.parametrize("policy", ["baseline", "zero"])
+def test_eval_cli_writes_json_with_summary(tmp_path, policy):
+    out = tmp_path / "e.json"
+    done = _eval("--env", "hopper_envs/VerticalHop-v0", "--policy", policy, "--episodes",
+                 "1", "--json", str(out), "--plots", str(tmp_path / "plots"), "--no-progress")
+    data = json.loads(out.read_text())
+    summary = data["summary"]
+    for key in ("return_mean", "return_std", "success_rate", "apex_error_m", "falls"):
+        assert key in summary
+    assert len(data["episodes"]) == 1 and data["episodes"][0]["length"] == 5000
+    assert (tmp_path / "plots" / "apex_per_hop.png").stat().st_size > 1000
+    assert "| VerticalHop-v0 |" in done.stdout
+    if policy == "baseline":
+        assert summary["success_rate"] == 1.0
+
+
+def test_eval_records_video_and_rerun(tmp_path):
+    _eval("--env", "hopper_envs/VerticalHop-v0", "--policy", "baseline", "--episodes", "1",
+          "--video", str(tmp_path / "run.mp4"), "--rerun", str(tmp_path / "run.rrd"),
+          "--no-progress")
+    assert (tmp_path / "run.mp4").stat().st_size > 10_000
+    assert (tmp_path / "run.rrd").stat().st_size > 10_000
+
+
+def test_eval_rejects_unknown_policy_and_env():
+    for args in (["--policy", "nonsense"], ["--env", "hopper_envs/Nope-v0"]):
+        done = subprocess.run([sys.executable, "-m", "eval", *args, "--episodes", "1"],
+                              capture_output=True, text=True, cwd=ROOT, timeout=120)
+        assert done.returncode == 2 and ("--policy" in done.stderr or "--env" in done.stderr)
+
+
+def test_bench_prints_every_env_and_gymnasium_hopper():
+    done = _eval("bench", "--steps", "200", "--repeats", "1", "--no-policy")
+    assert "VerticalHop-v0" in done.stdout and "Hopper-v5" in done.stdout

@@ -1,0 +1,82 @@
+"""Smoke training of PPO and SAC with save, load and resume (subprocess, as a user runs it)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from train import runs
+
+ENV = "hopper_envs/VerticalHop-v0"
+
+
+def _train(tmp_path, *extra):
+    cmd = [sys.executable, "-m", "train", "--env", ENV, "--log-dir", str(tmp_path),
+           "--n-envs", "1", "--checkpoint-freq", "512", "--eval-freq", "1024",
+           "--eval-episodes", "1", "--no-progress-bar", *extra]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert done.returncode == 0, done.stderr[-3000:]
+    return done
+
+
+@pytest.mark.parametrize("algo, residual", [("ppo", True), ("sac", False)])
+def test_train_save_load_and_resume(tmp_path, algo, residual):
+    flags = ["--residual"] if residual else []
+    extra = ["--algo", algo, "--seed", "1", "--run-name", "run", *flags]
+    steps = 1024 if algo == "ppo" else 1200  # SAC: past learning_starts (1000)
+    _train(tmp_path, *extra, "--timesteps", str(steps))
+    run = tmp_path / "run"
+    for name in ("config.yml", "args.yml", "command.txt", "run.json", "final/model.zip",
+                 "final/vecnormalize.pkl", "evaluations.npz"):
+        assert (run / name).is_file(), name
+    meta = json.loads((run / "run.json").read_text())
+    assert meta["residual"] is residual and meta["algo"] == algo
+    checkpoint = runs.newest_checkpoint(run)
+    assert checkpoint is not None and (checkpoint / "vecnormalize.pkl").is_file()
+    if algo == "sac":
+        assert (checkpoint / "replay_buffer.pkl").is_file()
+    first_stats = (checkpoint / "vecnormalize.pkl").read_bytes()
+
+    # a half-written checkpoint must never be taken for the newest one
+    (run / "checkpoints" / ".tmp_step_9999999999").mkdir()
+    (run / "checkpoints" / "step_9999999998").mkdir()  # no COMPLETE marker
+    assert runs.newest_checkpoint(run) == checkpoint
+
+    # resume to a larger budget: the step count continues
+    config = yaml.safe_load((run / "config.yml").read_text())
+    config["n_timesteps"] = 2 * steps
+    (run / "config.yml").write_text(yaml.safe_dump(config))
+    _train(tmp_path, "--algo", algo, *flags, "--resume", str(run))
+    resumed = runs.newest_checkpoint(run)
+    assert int(resumed.name.split("_")[1]) >= 2 * steps
+    assert (resumed / "vecnormalize.pkl").read_bytes() != first_stats  # stats kept updating
+
+    policy = runs.load_policy(run)
+    env = policy.make_env()
+    obs, _ = env.reset(seed=0)
+    action = policy.act(obs)
+    assert action.shape == env.action_space.shape and np.all(np.abs(action) <= 1)
+    assert policy.obs_mean is not None  # VecNormalize statistics travel with the model
+
+
+def test_resume_refuses_a_run_of_another_algorithm(tmp_path):
+    _train(tmp_path, "--algo", "ppo", "--run-name", "run", "--timesteps", "512")
+    cmd = [sys.executable, "-m", "train", "--env", ENV, "--algo", "sac", "--resume",
+           str(tmp_path / "run"), "--no-progress-bar"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert done.returncode != 0 and "--resume" in done.stderr
+
+
+def test_hyperparams_are_keyed_by_env_id():
+    from train.train import load_hyperparams
+
+    for algo in ("ppo", "sac"):
+        block = load_hyperparams(algo, ENV)
+        assert block["policy"] == "MlpPolicy" and block["n_timesteps"] > 0
+    with pytest.raises(SystemExit, match="no entry"):
+        load_hyperparams("ppo", "hopper_envs/Nope-v0")
