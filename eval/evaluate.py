@@ -58,7 +58,7 @@ def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None =
 
 
 def _progress(iterable, desc: str, enabled: bool):
-    if not enabled:
+    if not (enabled and sys.stderr.isatty()):
         return iterable
     try:
         from tqdm import tqdm
@@ -144,10 +144,11 @@ def main(argv=None) -> int:
         plot_dir = args.plots or (args.out / env_id.split("/")[-1] if default_run else None)
         if plot_dir is not None and env_id in PLOTS:
             written = PLOTS[env_id](results, plot_dir, env)
-            curves = {pol.name: pol.path / "evaluations.npz" for pol in policies
+            curves = {pol.name: pol.path / "learning_curve.json" for pol in policies
                       if isinstance(pol, policy_lib.LearnedPolicy)
-                      and (pol.path / "evaluations.npz").is_file()}
-            curve = learning_curves(curves, plot_dir / "learning_curves.png")
+                      and (pol.path / "learning_curve.json").is_file()}
+            curve = learning_curves(curves, METRICS[env_id][2][0],
+                                    plot_dir / "learning_curves.png")
             for path in written + ([curve] if curve else []):
                 print(f"wrote {path}", file=sys.stderr)
         if env is not None:

@@ -11,16 +11,18 @@ APEX_SUCCESS_FRACTION = 0.10  # VerticalHop success: mean |apex - command| <= 10
 
 
 def vertical_hop(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
-    """``apex_error_m``: mean |apex - command| over the apexes after ``SETTLE_TIME``;
-    ``apex_error_rel``: the same divided by the command; ``falls``: 1 if the episode ended
-    early (terminated); ``success``: no early end and ``apex_error_rel <= 10 %``."""
+    """``apex_error_m``: mean |apex - command| over the apexes after ``SETTLE_TIME``; an
+    episode with no apex after it (the robot stopped hopping) scores an apex of 0, i.e. an
+    error equal to the command. ``apex_error_rel``: the same divided by the command;
+    ``falls``: 1 if the episode ended early (terminated); ``success``: no early end and
+    ``apex_error_rel <= 10 %``."""
     command = steps[0]["target_height"] if steps else math.nan
     apexes = [s["last_apex_height"] for s in steps
-              if s["apex_event"] and s["time"] > SETTLE_TIME]
-    error = float(np.mean(np.abs(np.asarray(apexes) - command))) if apexes else math.nan
+              if s["apex_event"] and s["time"] > SETTLE_TIME] or [0.0]
+    error = float(np.mean(np.abs(np.asarray(apexes) - command)))
     falls = 0.0 if truncated_or_full else 1.0
-    relative = error / command if apexes else math.nan
-    success = float(falls == 0.0 and apexes != [] and relative <= APEX_SUCCESS_FRACTION)
+    relative = error / command
+    success = float(falls == 0.0 and relative <= APEX_SUCCESS_FRACTION)
     return {"apex_error_m": error, "apex_error_rel": relative, "falls": falls,
             "hops": float(steps[-1]["hop_count"]) if steps else 0.0, "success": success}
 
@@ -30,6 +32,6 @@ METRICS = {
     "hopper_envs/VerticalHop-v0": (
         vertical_hop,
         ("target_height", "last_apex_height", "apex_event", "time", "hop_count"),
-        ("apex_error_m", "falls"),
+        ("apex_error_m", "apex_error_rel", "falls"),
     ),
 }

@@ -78,19 +78,32 @@ def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     return written
 
 
-def learning_curves(curves: dict[str, Path], out_path: Path) -> Path | None:
-    """EvalCallback returns against environment steps, one line per run."""
+def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Path | None:
+    """Evaluation return and the task metric ``metric`` against environment steps, one
+    line per run (``learning_curve.json`` of each run), with the analytic baseline on the
+    same evaluation episodes as a dashed line."""
     if not curves:
         return None
+    import json
+
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for name, npz in curves.items():
-        data = np.load(npz)
-        mean, std = data["results"].mean(axis=1), data["results"].std(axis=1)
-        ax.plot(data["timesteps"], mean, label=name)
-        ax.fill_between(data["timesteps"], mean - std, mean + std, alpha=0.2)
-    ax.set(xlabel="environment steps", ylabel="evaluation return", title="learning curves")
-    ax.legend()
+    fig, (ax_ret, ax_met) = plt.subplots(1, 2, figsize=(11, 4))
+    baseline = None
+    for name, path in curves.items():
+        data = json.loads(Path(path).read_text())
+        steps = data["timesteps"]
+        ax_ret.plot(steps, data["return"], ".-", label=name)
+        ax_met.plot(steps, [m[metric] for m in data["metrics"]], ".-", label=name)
+        baseline = data.get("baseline") or baseline
+    if baseline is not None:
+        ax_ret.axhline(baseline["return"], color="k", ls="--", lw=1, label="baseline")
+        ax_met.axhline(baseline[metric], color="k", ls="--", lw=1, label="baseline")
+    ax_ret.set(xlabel="environment steps", ylabel="evaluation return",
+               title="learning curves: return")
+    ax_met.set(xlabel="environment steps", ylabel=metric, title=f"learning curves: {metric}",
+               yscale="log")
+    ax_ret.legend()
+    ax_met.legend()
     fig.tight_layout()
     out_path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out_path, dpi=110)

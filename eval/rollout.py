@@ -69,7 +69,7 @@ def summarize(episodes: list[Episode], env_id: str) -> dict:
            "return_std": float(returns.std()),
            "success_rate": float(np.mean([e.metrics["success"] for e in episodes]))}
     for key in episodes[0].metrics:
-        if key == "success":
+        if key in ("success", "falls"):
             continue
         values = np.array([e.metrics[key] for e in episodes], dtype=float)
         finite = values[np.isfinite(values)]

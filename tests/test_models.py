@@ -99,4 +99,5 @@ def test_stand_keyframe_is_a_static_equilibrium():
     z0 = data.qpos[model.joint("rootz").qposadr[0]]
     for _ in range(int(0.5 / model.opt.timestep)):
         mujoco.mj_step(model, data)
-    assert abs(data.qpos[model.joint("rootz").qposadr[0]] - z0) < 1e-3  # m
+    assert abs(data.qpos[model.joint("rootz").qposadr[0]] - z0) < 1e-4  # m
+    assert abs(data.qpos[model.joint("leg").qposadr[0]] - model.key("stand").qpos[1]) < 1e-4

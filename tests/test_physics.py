@@ -30,7 +30,7 @@ def test_heights_at_keyframes(physics):
     foot_bottom = p.data.site("foot").xpos[2] - p.model.geom("foot").size[0]
     assert foot_bottom == pytest.approx(0.08, abs=1e-9)
     p = _at(physics, "stand")
-    assert p.standing_height() == pytest.approx(-0.0039)
+    assert p.standing_height() == pytest.approx(-0.0043)
     assert p.torso_height() == pytest.approx(p.standing_height())
 
 

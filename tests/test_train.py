@@ -32,8 +32,11 @@ def test_train_save_load_and_resume(tmp_path, algo, residual):
     _train(tmp_path, *extra, "--timesteps", str(steps))
     run = tmp_path / "run"
     for name in ("config.yml", "args.yml", "command.txt", "run.json", "final/model.zip",
-                 "final/vecnormalize.pkl", "evaluations.npz"):
+                 "final/vecnormalize.pkl", "evaluations.npz", "learning_curve.json"):
         assert (run / name).is_file(), name
+    curve = json.loads((run / "learning_curve.json").read_text())
+    assert curve["timesteps"] and "apex_error_m" in curve["metrics"][0]
+    assert curve["baseline"]["apex_error_m"] > 0
     meta = json.loads((run / "run.json").read_text())
     assert meta["residual"] is residual and meta["algo"] == algo
     checkpoint = runs.newest_checkpoint(run)

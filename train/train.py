@@ -43,8 +43,8 @@ class Args:
     log_dir: str = "runs"
     run_name: str | None = None
     checkpoint_freq: int = 50_000
-    eval_freq: int = 50_000
-    eval_episodes: int = 2
+    eval_freq: int = 25_000
+    eval_episodes: int = 4
     keep_checkpoints: int = 2
     progress_bar: bool = True
     verbose: int = 0
@@ -65,8 +65,8 @@ def parse_args(argv=None) -> Args:
     p.add_argument("--log-dir", default="runs")
     p.add_argument("--run-name", default=None)
     p.add_argument("--checkpoint-freq", type=int, default=50_000, help="env steps")
-    p.add_argument("--eval-freq", type=int, default=50_000, help="env steps")
-    p.add_argument("--eval-episodes", type=int, default=2)
+    p.add_argument("--eval-freq", type=int, default=25_000, help="env steps")
+    p.add_argument("--eval-episodes", type=int, default=4)
     p.add_argument("--keep-checkpoints", type=int, default=2)
     p.add_argument("--no-progress-bar", dest="progress_bar", action="store_false")
     p.add_argument("--verbose", type=int, default=0)
@@ -101,7 +101,7 @@ def main(argv=None) -> Path:
     args = parse_args(argv)
     import torch
     from stable_baselines3 import PPO, SAC
-    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -182,11 +182,13 @@ def main(argv=None) -> Path:
         RewardTermLogger(),
         CheckpointCallback(run_dir, args.checkpoint_freq, args.keep_checkpoints,
                            replay_buffer=args.algo == "sac"),
-        EvalCallback(eval_venv, n_eval_episodes=args.eval_episodes,
-                     eval_freq=max(1, args.eval_freq // config["n_envs"]),
-                     log_path=str(run_dir), best_model_save_path=str(run_dir / "best"),
-                     deterministic=True, verbose=args.verbose,
-                     callback_on_new_best=SaveVecNormalize(run_dir / "best")),
+        TaskMetricEvalCallback(
+            args.env, env_kwargs, run_dir / "learning_curve.json", eval_venv,
+            n_eval_episodes=args.eval_episodes,
+            eval_freq=max(1, args.eval_freq // config["n_envs"]),
+            log_path=str(run_dir), best_model_save_path=str(run_dir / "best"),
+            deterministic=True, verbose=args.verbose,
+            callback_on_new_best=SaveVecNormalize(run_dir / "best")),
     ])
     model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=False,
                 progress_bar=args.progress_bar, tb_log_name="run")
@@ -205,8 +207,80 @@ def main(argv=None) -> Path:
     return run_dir
 
 
-# -- callbacks (imported lazily with SB3) ---------------------------------------------------
-from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
+# -- callbacks ------------------------------------------------------------------------------
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback  # noqa: E402
+
+
+class TaskMetricEvalCallback(EvalCallback):
+    """EvalCallback on the same episodes every time, also logging the env's task metrics.
+
+    Before each evaluation the eval env is re-seeded with ``EVAL_SEED``, so every point of
+    the learning curve scores the same starting states and commands. The task metrics of
+    ``eval/metrics.py`` (e.g. ``apex_error_m``) are computed from the episodes' infos,
+    logged as ``eval/<metric>`` and written to ``learning_curve.json`` together with the
+    analytic baseline's score on the same episodes.
+    """
+
+    def __init__(self, env_id: str, env_kwargs: dict, curve_path: Path, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        from eval.metrics import METRICS
+
+        self.env_id, self.env_kwargs = env_id, env_kwargs
+        self.metric_fn, self.keys, self.headline = METRICS[env_id]
+        self.curve_path = Path(curve_path)
+        self._steps: list[dict] = []
+        self._episodes: list[dict] = []
+        self.curve = (json.loads(self.curve_path.read_text()) if self.curve_path.is_file()
+                      else {"env_id": env_id, "timesteps": [], "return": [], "metrics": [],
+                            "baseline": None})
+
+    def _on_step(self) -> bool:
+        if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
+            return True
+        if self.curve["baseline"] is None:
+            self.curve["baseline"] = self._baseline_reference()
+        self.eval_env.seed(EVAL_SEED)
+        self._steps, self._episodes = [], []
+        result = super()._on_step()
+        metrics = {k: float(np.mean([e[k] for e in self._episodes])) for k in self._episodes[0]}
+        for key, value in metrics.items():
+            self.logger.record(f"eval/{key}", value)
+        self.curve["timesteps"].append(int(self.num_timesteps))
+        self.curve["return"].append(float(self.last_mean_reward))
+        self.curve["metrics"].append(metrics)
+        tmp = self.curve_path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(self.curve, indent=1))
+        tmp.replace(self.curve_path)
+        return result
+
+    def _log_success_callback(self, locals_, globals_) -> None:
+        super()._log_success_callback(locals_, globals_)
+        info = locals_["info"]
+        self._steps.append({k: info[k] for k in self.keys if k in info})
+        if locals_["done"]:
+            # the last step's task info is in the info dict of the finished episode
+            full = bool(info.get("TimeLimit.truncated", False))
+            self._episodes.append(self.metric_fn(self._steps, full))
+            self._steps = []
+
+    def _baseline_reference(self) -> dict:
+        """The analytic baseline on the episodes the callback evaluates."""
+        import gymnasium as gym
+
+        from eval.policies import BaselinePolicy
+        from eval.rollout import run_episode, summarize
+
+        env = gym.make(self.env_id, **self.env_kwargs)
+        policy = BaselinePolicy(self.env_id)
+        episodes = []
+        for i in range(self.n_eval_episodes):
+            # DummyVecEnv: the first reset takes the seed, later ones continue its stream
+            episodes.append(run_episode(env, policy, self.env_id,
+                                        EVAL_SEED if i == 0 else None, {}))
+        summary = summarize(episodes, self.env_id)
+        env.close()
+        return {"return": summary["return_mean"],
+                **{k: summary[k] for k in episodes[0].metrics if k in summary}}
 
 
 class RewardTermLogger(BaseCallback):

@@ -99,8 +99,9 @@
   </sensor>
 
   <keyframe>
-    <!-- qpos order: rootx rootz rooty hip leg tail tail_slide -->
-    <key name="stand" qpos="0 -0.0039 0 0 -0.0039 0 0"/>
+    <!-- qpos order: rootx rootz rooty hip leg tail tail_slide. stand: settled at rest,
+         spring compressed by m g / k = 3.9 mm and the foot 0.44 mm into the soft contact. -->
+    <key name="stand" qpos="0 -0.0043 0 0 -0.0039 0 0"/>
     <key name="drop" qpos="0 0.08 0 0 0 0 0"/>
   </keyframe>
 </mujoco>

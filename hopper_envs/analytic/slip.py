@@ -97,14 +97,18 @@ class PumpedOscillator:
         n = int(round(duration / dt))
         out = np.empty((n + 1, 2))
         out[0] = x
-        tau = self.force(x)
+        held = self.force(x)
+
+        def f(state):  # continuous control is evaluated at every RK4 stage
+            return self.derivative(state, self.force(state) if sample_time == 0 else held)
+
         for i in range(n):
-            if i % hold == 0 or sample_time == 0:
-                tau = self.force(x)
-            k1 = self.derivative(x, tau)
-            k2 = self.derivative(x + 0.5 * dt * k1, tau)
-            k3 = self.derivative(x + 0.5 * dt * k2, tau)
-            k4 = self.derivative(x + dt * k3, tau)
+            if sample_time > 0 and i % hold == 0:
+                held = self.force(x)
+            k1 = f(x)
+            k2 = f(x + 0.5 * dt * k1)
+            k3 = f(x + 0.5 * dt * k2)
+            k4 = f(x + dt * k3)
             x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
             out[i + 1] = x
         return out
