@@ -84,7 +84,7 @@ def time_residual(env_id: str, actions) -> float:
     from train.runs import load_policy, make_env
 
     runs = [r for r in shipped_runs(env_id)
-            if __import__("json").loads((r / "run.json").read_text())["residual"]]
+            if json.loads((r / "run.json").read_text())["residual"]]
     if runs:
         policy = load_policy(runs[0])
         env = policy.make_env()
@@ -139,19 +139,17 @@ def main(argv=None) -> int:
         results[env_id] = bench_env(env_id, args.steps, args.repeats, args.policy)
     results["Hopper-v5 (gymnasium)"] = bench_gymnasium_hopper(args.steps, args.repeats)
 
-    print("| env | physics steps/control | raw MuJoCo (steps/s) | env | gym.make | baseline "
-          "| residual+policy | env / raw |")
-    print("|---|---|---|---|---|---|---|---|")
+    columns = ("raw", "env", "gym.make", "baseline", "residual")
+    print("| env | physics steps / control step | " + " | ".join(
+        f"{c} (steps/s, x raw)" for c in columns) + " |")
+    print("|---|---|" + "---|" * len(columns))
     for env_id, r in results.items():
-        cells = [f"{r.get(k, float('nan')):,.0f}" if k in r else "-"
-                 for k in ("raw", "env", "gym.make", "baseline", "residual")]
-        print(f"| {env_id.split('/')[-1]} | {r['frame_skip']} x {r['timestep'] * 1e3:g} ms | "
-              + " | ".join(cells) + f" | {r['env'] / r['raw']:.3f} |")
-    for env_id, r in results.items():
-        for k in ("gym.make", "baseline", "residual"):
+        for k in columns[1:]:
             if k in r:
                 r[f"{k}/raw"] = r[k] / r["raw"]
-        r["env/raw"] = r["env"] / r["raw"]
+        cells = [f"{r[k]:,.0f} ({r[k] / r['raw']:.3f})" if k in r else "-" for k in columns]
+        print(f"| {env_id.split('/')[-1]} | {r['frame_skip']} x {r['timestep'] * 1e3:g} ms | "
+              + " | ".join(cells) + " |")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

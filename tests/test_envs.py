@@ -167,6 +167,14 @@ def test_rgb_array_rendering_is_headless(env_id):
     assert frame.std() > 1.0  # not a blank image
 
 
+def test_depth_array_rendering(env_id):
+    env = gym.make(env_id, render_mode="depth_array", width=160, height=120)
+    env.reset(seed=0)
+    depth = env.render()
+    env.close()
+    assert depth.shape == (120, 160) and np.isfinite(depth).all() and depth.std() > 0
+
+
 def test_command_can_be_fixed_through_reset_options(env):
     u = env.unwrapped
     low, high = u.command_range

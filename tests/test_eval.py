@@ -34,6 +34,23 @@ def test_eval_cli_writes_json_with_summary(tmp_path, policy):
         assert summary["success_rate"] == 1.0
 
 
+def test_shipped_policies_load_and_run(tmp_path):
+    from eval.policies import shipped_runs
+
+    import hopper_envs
+
+    for env_id in hopper_envs.ENV_IDS:
+        assert shipped_runs(env_id), f"no shipped policy for {env_id}"
+        for run in shipped_runs(env_id):
+            for name in ("command.txt", "config.yml", "run.json", "final/model.zip",
+                         "final/vecnormalize.pkl", "learning_curve.json"):
+                assert (run / name).is_file(), (run, name)
+        done = _eval("--env", env_id, "--policy", "shipped", "--episodes", "1",
+                     "--no-progress")
+        for run in shipped_runs(env_id):
+            assert f"| {run.name} |" in done.stdout
+
+
 def test_eval_records_video_and_rerun(tmp_path):
     _eval("--env", "hopper_envs/VerticalHop-v0", "--policy", "baseline", "--episodes", "1",
           "--video", str(tmp_path / "run.mp4"), "--rerun", str(tmp_path / "run.rrd"),

@@ -60,7 +60,7 @@ class HopperEnvBase(MujocoEnv):
         if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) \
                 or frame_skip < 1:
             raise ValueError(f"frame_skip must be a positive integer, got {frame_skip!r}")
-        _check_nonnegative("reset_noise_scale", reset_noise_scale)
+        check_nonnegative("reset_noise_scale", reset_noise_scale)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, "
@@ -268,7 +268,8 @@ class HopperEnvBase(MujocoEnv):
         raise NotImplementedError
 
 
-def _check_nonnegative(name: str, value: float) -> None:
+def check_nonnegative(name: str, value: float) -> None:
+    """Validate a finite, non-negative number argument; raise ``ValueError`` naming it."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
             or not math.isfinite(value) or value < 0:
         raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -284,5 +285,3 @@ def check_range(name: str, value, lower: float = -math.inf) -> tuple[float, floa
         raise ValueError(f"{name} must satisfy {lower} <= low <= high, finite; got {value!r}")
     return low, high
 
-
-check_nonnegative = _check_nonnegative

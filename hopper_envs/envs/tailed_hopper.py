@@ -78,17 +78,13 @@ class TailedHopperEnv(HopperEnvBase):
         return {self.command_name: float(self.np_random.uniform(low, high))}
 
     def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
-        if options is None or self.command_name not in options:
-            unknown = set(options or ()) - {self.command_name}
-            if unknown:
-                raise ValueError(
-                    f"reset options: unknown keys {sorted(unknown)}; "
-                    f"accepted: {[self.command_name]}")
-            return None
+        options = {} if options is None else options
         unknown = set(options) - {self.command_name}
         if unknown:
             raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
                              f"accepted: {[self.command_name]}")
+        if self.command_name not in options:
+            return None
         value = options[self.command_name]
         low, high = self._command_range
         if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \

@@ -8,8 +8,8 @@ resume: null
 log_dir: runs
 run_name: VerticalHop-v0__ppo_residual
 checkpoint_freq: 50000
-eval_freq: 50000
-eval_episodes: 2
+eval_freq: 25000
+eval_episodes: 4
 keep_checkpoints: 2
 progress_bar: true
 verbose: 0

@@ -1,6 +1,6 @@
 policy: MlpPolicy
 n_envs: 4
-n_timesteps: 300000
+n_timesteps: 500000
 normalize: dict(norm_obs=True, norm_reward=True)
 n_steps: 1024
 batch_size: 256
