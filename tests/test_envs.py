@@ -211,6 +211,7 @@ def test_module_colon_id_form_of_make():
     assert env.spec.max_episode_steps == 5000
 
 
+@pytest.mark.filterwarnings("ignore:.*render_mode='film'")  # gym.make's own warning first
 @pytest.mark.parametrize("kwargs, name", [
     ({"frame_skip": 0}, "frame_skip"),
     ({"frame_skip": 2.5}, "frame_skip"),
