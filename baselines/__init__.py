@@ -7,9 +7,11 @@ baseline controller for an environment id.
 from __future__ import annotations
 
 from baselines.energy_pumping import EnergyPumpingController, EnergyPumpingGains
+from baselines.raibert import RaibertController, RaibertGains
 
 _BASELINES = {
     "hopper_envs/VerticalHop-v0": EnergyPumpingController,
+    "hopper_envs/ForwardHop-v0": RaibertController,
 }
 
 
@@ -22,4 +24,5 @@ def make_baseline(env_id: str, env):
     return factory(env)
 
 
-__all__ = ["EnergyPumpingController", "EnergyPumpingGains", "make_baseline"]
+__all__ = ["EnergyPumpingController", "EnergyPumpingGains", "RaibertController",
+           "RaibertGains", "make_baseline"]

@@ -46,25 +46,22 @@ class EnergyPumpingGains:
     correction_limit: float = 0.08  # m, bound on the accumulated correction of ||x||*
 
 
-class EnergyPumpingController:
-    """Baseline for ``VerticalHop-v0``; see the module docstring.
+class ApexPump:
+    """Tail energy pumping towards a commanded apex height (eq. (57), (66), (75)).
 
-    ``act(env)`` reads the unwrapped env's physics accessors and task command and returns
-    a normalised action; it never writes simulation state.
+    The compression-phase piece of ``EnergyPumpingController``, shared with the forward
+    hopping baseline: a feed-forward limit-cycle radius from the apex command and a per-hop
+    integral correction of it.
     """
 
-    def __init__(self, env, gains: EnergyPumpingGains = EnergyPumpingGains()):
+    def __init__(self, physics, gains: EnergyPumpingGains):
         self.gains = gains
-        p = env.physics
-        self.mass = p.sprung_mass()  # kg
-        self.stiffness = p.leg_stiffness()  # N/m
+        self.mass = physics.sprung_mass()  # kg
+        self.stiffness = physics.leg_stiffness()  # N/m
         self.omega = math.sqrt(self.stiffness / self.mass)  # rad/s
-        self.beta = p.leg_damping() / (2.0 * self.mass * self.omega)  # 1
+        self.beta = physics.leg_damping() / (2.0 * self.mass * self.omega)  # 1
         self.static_compression = self.mass * slip.GRAVITY / self.stiffness  # m
-        self.tail_length = p.tail_length()  # m
-        self.tail_limit = p.actuator_limit("tail")  # N m
-        self._tail_index = env.actuator_names.index("tail")
-        self._nu = len(env.actuator_names)
+        self.tail_length = physics.tail_length()  # m
         self.reset()
 
     def reset(self) -> None:
@@ -78,26 +75,65 @@ class EnergyPumpingController:
         dw = slip.drop_compression(self.mass, self.stiffness, apex_over_touchdown)
         return dw - self.static_compression
 
+    def observe(self, hops, target_height: float) -> None:
+        """Per-hop correction: call every control step; acts once per new apex."""
+        if hops.hop_count == self._hops_seen:
+            return
+        g = self.gains
+        self._hops_seen = hops.hop_count
+        error = target_height - hops.last_apex  # m of apex height
+        # d(apex)/d(||x||) from eq. (75): k dw / (m g) - 1
+        dw = self.feedforward_cycle(target_height, hops.standing_height) \
+            + self.static_compression
+        slope = self.stiffness * dw / (self.mass * slip.GRAVITY) - 1.0
+        self.correction = float(np.clip(self.correction + g.k_i * error / slope,
+                                        -g.correction_limit, g.correction_limit))
+
+    def compression_torque(self, physics, target_height: float,
+                           standing_height: float) -> float:
+        """Tail torque of eq. (57), N m."""
+        g = self.gains
+        cycle = max(0.0, self.feedforward_cycle(target_height, standing_height)
+                    + self.correction)
+        k_t = slip.pumping_gain(cycle, self.beta, self.omega, g.epsilon)
+        x1 = physics.leg_deflection() + self.static_compression
+        x2 = physics.leg_rate() / self.omega
+        return -self.mass * self.tail_length * k_t * x2 / (math.hypot(x1, x2) + g.epsilon)
+
+
+class EnergyPumpingController:
+    """Baseline for ``VerticalHop-v0``; see the module docstring.
+
+    ``act(env)`` reads the unwrapped env's physics accessors and task command and returns
+    a normalised action; it never writes simulation state.
+    """
+
+    def __init__(self, env, gains: EnergyPumpingGains = EnergyPumpingGains()):
+        self.gains = gains
+        self.pump = ApexPump(env.physics, gains)
+        self.tail_limit = env.physics.actuator_limit("tail")  # N m
+        self._tail_index = env.actuator_names.index("tail")
+        self._nu = len(env.actuator_names)
+
+    # the pump's constants, for plots and tests
+    omega = property(lambda self: self.pump.omega)
+    static_compression = property(lambda self: self.pump.static_compression)
+
+    def reset(self) -> None:
+        """Forget the per-hop correction (call at every env reset)."""
+        self.pump.reset()
+
+    def feedforward_cycle(self, target_height: float, standing_height: float) -> float:
+        """||x||* (m) that the sec. 7 model predicts for the commanded apex height."""
+        return self.pump.feedforward_cycle(target_height, standing_height)
+
     def act(self, env) -> np.ndarray:
         p, hops, g = env.physics, env.hops, self.gains
-        if hops.hop_count != self._hops_seen:  # a new apex: per-hop correction
-            self._hops_seen = hops.hop_count
-            error = env.target_height - hops.last_apex  # m of apex height
-            # d(apex)/d(||x||) from eq. (75): k dw / (m g) - 1
-            dw = self.feedforward_cycle(env.target_height, hops.standing_height) \
-                + self.static_compression
-            slope = self.stiffness * dw / (self.mass * slip.GRAVITY) - 1.0
-            self.correction = float(np.clip(self.correction + g.k_i * error / slope,
-                                            -g.correction_limit, g.correction_limit))
+        self.pump.observe(hops, env.target_height)
         if hops.phase == FLIGHT:
             tau = -g.k_tp * (p.tail_angle() - g.tail_rest) - g.k_td * p.tail_rate()
         elif hops.phase == COMPRESSION:
-            cycle = max(0.0, self.feedforward_cycle(env.target_height, hops.standing_height)
-                        + self.correction)
-            k_t = slip.pumping_gain(cycle, self.beta, self.omega, g.epsilon)
-            x1 = p.leg_deflection() + self.static_compression
-            x2 = p.leg_rate() / self.omega
-            tau = -self.mass * self.tail_length * k_t * x2 / (math.hypot(x1, x2) + g.epsilon)
+            tau = self.pump.compression_torque(p, env.target_height, hops.standing_height)
         else:
             tau = -g.k_tm * p.tail_rate()
         action = np.zeros(self._nu, dtype=np.float32)

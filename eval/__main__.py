@@ -1,6 +1,10 @@
 """``python -m eval [bench] ...``: evaluation (default) or the steps/s benchmark."""
 
+import os
 import sys
+
+# Evaluation renders off-screen (videos, filmstrips): default to EGL unless told otherwise.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["bench"]:

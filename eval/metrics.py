@@ -27,11 +27,38 @@ def vertical_hop(steps: list[dict], truncated_or_full: bool) -> dict[str, float]
             "hops": float(steps[-1]["hop_count"]) if steps else 0.0, "success": success}
 
 
+SPEED_SUCCESS = 0.1  # m/s, ForwardHop success: speed error at most this, and no fall
+
+
+def forward_hop(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
+    """``speed_error_mps``: |mean forward speed over the second half of the episode -
+    command| (the torso's displacement over that half divided by its duration);
+    ``pitch_rms_rad``: RMS body pitch over the episode; ``falls``: 1 if it ended early;
+    ``success``: no fall and ``speed_error_mps <= 0.1``."""
+    command = steps[0]["target_speed"]
+    half = len(steps) // 2
+    first, last = steps[half], steps[-1]
+    duration = last["time"] - first["time"]
+    speed = (last["x_position"] - first["x_position"]) / duration if duration > 0 else 0.0
+    error = abs(speed - command)
+    pitch = float(np.sqrt(np.mean(np.square([s["body_pitch"] for s in steps]))))
+    falls = 0.0 if truncated_or_full else 1.0
+    return {"speed_error_mps": float(error), "mean_speed_mps": float(speed),
+            "pitch_rms_rad": pitch, "falls": falls,
+            "hops": float(steps[-1]["hop_count"]),
+            "success": float(falls == 0.0 and error <= SPEED_SUCCESS)}
+
+
 #: env id -> (metric function, the info keys it needs, headline metrics for tables)
 METRICS = {
     "hopper_envs/VerticalHop-v0": (
         vertical_hop,
         ("target_height", "last_apex_height", "apex_event", "time", "hop_count"),
         ("apex_error_m", "apex_error_rel", "falls"),
+    ),
+    "hopper_envs/ForwardHop-v0": (
+        forward_hop,
+        ("target_speed", "x_position", "time", "body_pitch", "hop_count", "forward_speed"),
+        ("speed_error_mps", "pitch_rms_rad", "falls"),
     ),
 }

@@ -78,6 +78,78 @@ def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     return written
 
 
+def forward_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
+    """Forward speed (0.5 s moving average) against the command, body pitch over time,
+    and a filmstrip of the first policy's mid-range episode."""
+    plt = _pyplot()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    window = max(1, int(round(0.5 / env.unwrapped.dt)))
+    fig, axes = plt.subplots(2, len(results), figsize=(5.5 * len(results), 6.5),
+                             squeeze=False, sharex=True)
+    cmap = plt.get_cmap("viridis")
+    for col, (name, episodes) in enumerate(results.items()):
+        for i, ep in enumerate(episodes):
+            color = cmap(i / max(1, len(episodes) - 1))
+            t = np.array([s["time"] for s in ep.steps])
+            v = np.array([s["forward_speed"] for s in ep.steps])
+            smooth = np.convolve(v, np.ones(window) / window, mode="valid")
+            axes[0, col].plot(t[window - 1:], smooth, color=color, lw=0.8)
+            axes[0, col].axhline(ep.steps[0]["target_speed"], color=color, lw=0.5, ls="--")
+            axes[1, col].plot(t, [s["body_pitch"] for s in ep.steps], color=color, lw=0.6)
+        axes[0, col].set(title=f"{name}: forward speed, 0.5 s average (dashed: command)",
+                         ylabel="m/s")
+        axes[1, col].set(title=f"{name}: body pitch", xlabel="time (s)", ylabel="rad")
+    fig.tight_layout()
+    path = out_dir / "speed_and_pitch.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+    strip = filmstrip(results, out_dir / "filmstrip.png")
+    if strip is not None:
+        written.append(strip)
+    return written
+
+
+def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
+              seconds: float = 1.6) -> Path | None:
+    """Re-run the first policy's middle episode with rendering; tile ``frames`` frames
+    from its last ``seconds`` (needs headless rendering: MUJOCO_GL=egl)."""
+    from eval.rollout import run_episode
+
+    name, episodes = next(iter(results.items()))
+    policy = getattr(episodes[0], "policy", None)
+    if policy is None:
+        return None
+    ep = episodes[len(episodes) // 2]
+    env = policy.make_env(render_mode="rgb_array", width=320, height=240)
+    images = []
+    total = len(ep.steps)
+    start = max(0, total - int(round(seconds / env.unwrapped.dt)))
+    marks = set(np.linspace(start, total - 1, frames).astype(int).tolist())
+    counter = {"n": 0}
+
+    def on_step(e, o, info):
+        if counter["n"] in marks:
+            images.append(e.render())
+        counter["n"] += 1
+
+    run_episode(env, policy, env.spec.id, ep.seed, ep.options, on_step)
+    env.close()
+    if not images:
+        return None
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(images), figsize=(2.2 * len(images), 2.0))
+    for ax, image in zip(np.atleast_1d(axes), images):
+        ax.imshow(image)
+        ax.axis("off")
+    fig.suptitle(f"{name}: command {ep.options}, last {seconds:g} s", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Path | None:
     """Evaluation return and the task metric ``metric`` against environment steps, one
     line per run (``learning_curve.json`` of each run), with the analytic baseline on the
@@ -111,4 +183,4 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
     return out_path
 
 
-PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop}
+PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop, "hopper_envs/ForwardHop-v0": forward_hop}

@@ -20,6 +20,7 @@ class Episode:
     terminated: bool = False
     physics_error: str | None = None
     metrics: dict = field(default_factory=dict)
+    policy: object = None
 
     def record(self) -> dict:
         """The JSON record of this episode."""
@@ -43,6 +44,9 @@ def run_episode(env, policy, env_id: str, seed: int, options: dict,
     metric_fn, keys, _ = METRICS[env_id]
     episode = Episode(seed=seed, options=options)
     observation, info = env.reset(seed=seed, options=options or None)
+    if not options:  # record the command the env drew
+        episode.options = {k: info[k] for k in getattr(env.unwrapped, "command", {})
+                           if k in info}
     policy.reset(env, seed)
     if on_step is not None:
         on_step(env, observation, info)
@@ -59,6 +63,7 @@ def run_episode(env, policy, env_id: str, seed: int, options: dict,
             episode.physics_error = info.get("physics_error")
             break
     episode.metrics = metric_fn(episode.steps, not episode.terminated)
+    episode.policy = policy
     return episode
 
 

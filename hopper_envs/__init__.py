@@ -12,17 +12,19 @@ from gymnasium.envs.registration import register, registry
 __version__ = "0.1.0"
 
 #: every environment id of the suite, in registration order
-ENV_IDS = ("hopper_envs/VerticalHop-v0",)
+ENV_IDS = ("hopper_envs/VerticalHop-v0", "hopper_envs/ForwardHop-v0")
 
 
 def register_envs() -> None:
     """Register the suite's environments (idempotent); also Gymnasium's plugin hook."""
-    if "hopper_envs/VerticalHop-v0" not in registry:
-        register(
-            id="hopper_envs/VerticalHop-v0",
-            entry_point="hopper_envs.envs.tailed_hopper:VerticalHopEnv",
-            max_episode_steps=5000,  # 10 s at 500 Hz
-        )
+    entry_points = {
+        "hopper_envs/VerticalHop-v0": "hopper_envs.envs.tailed_hopper:VerticalHopEnv",
+        "hopper_envs/ForwardHop-v0": "hopper_envs.envs.tailed_hopper:ForwardHopEnv",
+    }
+    for env_id, entry_point in entry_points.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=entry_point,
+                     max_episode_steps=5000)  # 10 s at 500 Hz
 
 
 register_envs()

@@ -197,6 +197,7 @@ def _stance_model() -> tuple[mujoco.MjModel, mujoco.MjData]:
         model.body_mass[b] = 0.0
         model.body_inertia[b] = 0.0
     model.dof_damping[:] = 0.0
+    model.dof_armature[:] = 0.0  # the hip motor's reflected inertia is not part of the SLIP
     foot = model.geom("foot").id
     model.geom_size[foot][0] = FOOT_RADIUS
     model.geom_rbound[foot] = FOOT_RADIUS

@@ -42,8 +42,8 @@ def test_shipped_policies_load_and_run(tmp_path):
     for env_id in hopper_envs.ENV_IDS:
         assert shipped_runs(env_id), f"no shipped policy for {env_id}"
         for run in shipped_runs(env_id):
-            for name in ("command.txt", "config.yml", "run.json", "final/model.zip",
-                         "final/vecnormalize.pkl", "learning_curve.json"):
+            for name in ("command.txt", "config.yml", "run.json", "model.zip",
+                         "vecnormalize.pkl", "learning_curve.json", "shipped.json"):
                 assert (run / name).is_file(), (run, name)
         done = _eval("--env", env_id, "--policy", "shipped", "--episodes", "1",
                      "--no-progress")

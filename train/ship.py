@@ -1,7 +1,10 @@
-"""``python -m train.ship RUN NAME``: copy a finished run into ``eval/policies/<Env>/<NAME>/``.
+"""``python -m train.ship RUN NAME [--model final|best]``: copy a finished run into
+``eval/policies/<Env>/<NAME>/``.
 
-Copies what evaluation and reproduction need (final model and VecNormalize statistics,
-run.json, config.yml, args.yml, command.txt, evaluations.npz, learning_curve.json) and nothing else.
+Copies what evaluation and reproduction need: the chosen model (``final``, or ``best``: the
+EvalCallback's best on its fixed evaluation episodes, seeds 5000+) with its VecNormalize
+statistics as ``model.zip`` and ``vecnormalize.pkl``, and run.json, config.yml, args.yml,
+command.txt, evaluations.npz, learning_curve.json; ``shipped.json`` says which model it is.
 """
 
 from __future__ import annotations
@@ -11,22 +14,33 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
+
 SHIPPED = Path(__file__).resolve().parents[1] / "eval" / "policies"
 FILES = ("run.json", "config.yml", "args.yml", "command.txt", "evaluations.npz",
-         "learning_curve.json",
-         "final/model.zip", "final/vecnormalize.pkl")
+         "learning_curve.json")
+MODELS = {"final": ("final/model.zip", "final/vecnormalize.pkl"),
+          "best": ("best/best_model.zip", "best/vecnormalize.pkl")}
 
 
-def ship(run_dir: Path, name: str) -> Path:
+def ship(run_dir: Path, name: str, model: str = "final") -> Path:
     meta = json.loads((run_dir / "run.json").read_text())
     dest = SHIPPED / meta["env_id"].split("/")[-1] / name
-    missing = [f for f in FILES if not (run_dir / f).is_file()]
+    zip_file, stats = MODELS[model]
+    missing = [f for f in FILES + (zip_file, stats) if not (run_dir / f).is_file()]
     if missing:
         raise SystemExit(f"{run_dir}: missing {missing}; is the run finished?")
     shutil.rmtree(dest, ignore_errors=True)
+    dest.mkdir(parents=True)
     for f in FILES:
-        (dest / f).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(run_dir / f, dest / f)
+    shutil.copy2(run_dir / zip_file, dest / "model.zip")
+    shutil.copy2(run_dir / stats, dest / "vecnormalize.pkl")
+    info = {"model": model, "run": run_dir.name}
+    if model == "best":
+        curve = np.load(run_dir / "evaluations.npz")
+        info["selected_at_timestep"] = int(curve["timesteps"][curve["results"].mean(1).argmax()])
+    (dest / "shipped.json").write_text(json.dumps(info, indent=2) + "\n")
     return dest
 
 
@@ -34,8 +48,9 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(prog="python -m train.ship", description=__doc__.split("\n")[0])
     p.add_argument("run", type=Path)
     p.add_argument("name")
+    p.add_argument("--model", choices=sorted(MODELS), default="final")
     args = p.parse_args(argv)
-    print(f"shipped to {ship(args.run, args.name)}")
+    print(f"shipped to {ship(args.run, args.name, args.model)}")
 
 
 if __name__ == "__main__":

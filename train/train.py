@@ -145,11 +145,14 @@ def main(argv=None) -> Path:
     def env_fn():
         return runs.make_env(args.env, env_kwargs, args.residual, scale)
 
+    def eval_env_fn():
+        return CommandCycle(env_fn(), args.eval_episodes)
+
     normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
         else None
     venv = make_vec_env(env_fn, n_envs=config["n_envs"], seed=args.seed,
                         vec_env_cls=DummyVecEnv)
-    eval_venv = make_vec_env(env_fn, n_envs=1, seed=EVAL_SEED, vec_env_cls=DummyVecEnv)
+    eval_venv = make_vec_env(eval_env_fn, n_envs=1, seed=EVAL_SEED, vec_env_cls=DummyVecEnv)
 
     checkpoint = runs.newest_checkpoint(run_dir) if args.resume else None
     if args.resume and checkpoint is None:
@@ -208,14 +211,37 @@ def main(argv=None) -> Path:
 
 
 # -- callbacks ------------------------------------------------------------------------------
+import gymnasium as gym  # noqa: E402
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback  # noqa: E402
+
+
+class CommandCycle(gym.Wrapper):
+    """Evaluation env whose episodes cycle through ``count`` commands spread evenly over the
+    task's command range (as ``python -m eval`` spreads them), so that every evaluation
+    during training scores the whole range. ``restart()`` goes back to the first."""
+
+    def __init__(self, env: gym.Env, count: int):
+        super().__init__(env)
+        self.count, self._next = int(count), 0
+
+    def restart(self) -> None:
+        self._next = 0
+
+    def reset(self, *, seed=None, options=None):
+        unwrapped = self.env.unwrapped
+        if options is None and hasattr(unwrapped, "command_options"):
+            fraction = self._next / max(1, self.count - 1) if self.count > 1 else 0.5
+            options = unwrapped.command_options(fraction)
+            self._next = (self._next + 1) % self.count
+        return self.env.reset(seed=seed, options=options)
 
 
 class TaskMetricEvalCallback(EvalCallback):
     """EvalCallback on the same episodes every time, also logging the env's task metrics.
 
-    Before each evaluation the eval env is re-seeded with ``EVAL_SEED``, so every point of
-    the learning curve scores the same starting states and commands. The task metrics of
+    Before each evaluation the eval env is re-seeded with ``EVAL_SEED`` and its commands
+    restart (``CommandCycle``), so every point of the learning curve scores the same
+    starting states and commands, spread over the command range. The task metrics of
     ``eval/metrics.py`` (e.g. ``apex_error_m``) are computed from the episodes' infos,
     logged as ``eval/<metric>`` and written to ``learning_curve.json`` together with the
     analytic baseline's score on the same episodes.
@@ -240,6 +266,7 @@ class TaskMetricEvalCallback(EvalCallback):
         if self.curve["baseline"] is None:
             self.curve["baseline"] = self._baseline_reference()
         self.eval_env.seed(EVAL_SEED)
+        self.eval_env.env_method("restart")
         self._steps, self._episodes = [], []
         result = super()._on_step()
         metrics = {k: float(np.mean([e[k] for e in self._episodes])) for k in self._episodes[0]}
@@ -265,18 +292,16 @@ class TaskMetricEvalCallback(EvalCallback):
 
     def _baseline_reference(self) -> dict:
         """The analytic baseline on the episodes the callback evaluates."""
-        import gymnasium as gym
-
         from eval.policies import BaselinePolicy
         from eval.rollout import run_episode, summarize
 
-        env = gym.make(self.env_id, **self.env_kwargs)
+        env = CommandCycle(gym.make(self.env_id, **self.env_kwargs), self.n_eval_episodes)
         policy = BaselinePolicy(self.env_id)
         episodes = []
         for i in range(self.n_eval_episodes):
             # DummyVecEnv: the first reset takes the seed, later ones continue its stream
             episodes.append(run_episode(env, policy, self.env_id,
-                                        EVAL_SEED if i == 0 else None, {}))
+                                        EVAL_SEED if i == 0 else None, None))
         summary = summarize(episodes, self.env_id)
         env.close()
         return {"return": summary["return_mean"],

@@ -26,11 +26,12 @@
         <!-- k = 6000 N/m: the seed's total leg stiffness (two legs of 3000 N/m, sec. 6). -->
         <joint type="slide" axis="0 0 -1" stiffness="6000" springref="0" damping="12"
                range="-0.04 0.02"/>
-        <geom type="capsule" size="0.008" rgba="0.25 0.3 0.4 1"/>
+        <geom type="capsule" size="0.008" rgba="0.85 0.85 0.9 1"/>
       </default>
       <default class="hip">
-        <joint type="hinge" axis="0 1 0" damping="0.01" range="-1.0 1.0"/>
-        <motor ctrlrange="-5 5"/>
+        <!-- armature: gear-reflected rotor inertia of the hip motor (design choice, README) -->
+        <joint type="hinge" axis="0 1 0" damping="0.01" armature="0.004" range="-1.0 1.0"/>
+        <motor ctrlrange="-10 10"/>
       </default>
       <default class="tail">
         <joint type="hinge" axis="0 1 0" damping="0.01" range="-0.6 1.5"/>
@@ -50,7 +51,7 @@
 
   <worldbody>
     <body name="torso" pos="0 0 0.2" childclass="tailed_hopper">
-      <camera name="side" pos="0 -1.6 0.1" xyaxes="1 0 0 0 0 1" mode="trackcom"/>
+      <camera name="side" pos="0 -1.1 0.05" xyaxes="1 0 0 0 0 1" mode="trackcom"/>
       <joint name="rootx" type="slide" axis="1 0 0"/>
       <joint name="rootz" type="slide" axis="0 0 1"/>
       <joint name="rooty" type="hinge" axis="0 1 0"/>
@@ -68,11 +69,13 @@
           <geom name="shin" class="leg" fromto="0 0 0 0 0 -0.07" size="0.005" mass="0.001"/>
           <!-- Unsprung foot mass 0.005 kg: small, as MuJoCo needs some mass on the slide. -->
           <geom name="foot" class="collision" type="sphere" pos="0 0 -0.07" size="0.01"
-                mass="0.005"/>
+                mass="0.005" rgba="0.9 0.3 0.2 1"/>
           <site name="foot" pos="0 0 -0.07" size="0.012" rgba="0 0 0 0"/>
         </body>
       </body>
-      <body name="tail" pos="-0.15 0 0">
+      <!-- The tail pivots on the hip axis, at the body's centre of mass, as in the advanced
+           model's eq. (33): leg and tail forces then pass through the body's COM. -->
+      <body name="tail" pos="0 0 0">
         <joint name="tail" class="tail"/>
         <geom name="tail_rod" class="tail" fromto="0 0 0 -0.32 0 0" mass="0.01"/>
         <body name="tail_mass">

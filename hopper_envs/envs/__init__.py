@@ -1,5 +1,5 @@
 """Environment classes."""
 
-from hopper_envs.envs.tailed_hopper import VerticalHopEnv
+from hopper_envs.envs.tailed_hopper import ForwardHopEnv, VerticalHopEnv
 
-__all__ = ["VerticalHopEnv"]
+__all__ = ["ForwardHopEnv", "VerticalHopEnv"]

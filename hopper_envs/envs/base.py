@@ -127,7 +127,7 @@ class HopperEnvBase(MujocoEnv):
         if error is None and t0 < self._min_advance and self._bad_state_warnings() != n_bad:
             error = self._divergence()  # diverged in the first physics step after t = 0
         self._update_task()
-        observation = self._get_obs() if error is None else self._obs
+        observation = self._get_obs() if error is None else self._obs.copy()
         terms = self._reward_terms(clipped, healthy=error is None)
         reward = sum(terms.values())
         terminated = error is not None or self._is_terminated()
@@ -189,6 +189,7 @@ class HopperEnvBase(MujocoEnv):
         mujoco.mj_resetDataKeyframe(self.model, self.data, self._start_key)
         if command is None:
             command = self._sample_command()
+        self._randomize_dynamics()
         self._apply_reset_noise()
         mujoco.mj_forward(self.model, self.data)
         self._last_action = (0.0,) * self.model.nu
@@ -200,6 +201,9 @@ class HopperEnvBase(MujocoEnv):
         if self.render_mode == "human":
             self.render()
         return self._obs, info
+
+    def _randomize_dynamics(self) -> None:
+        """Draw the episode's model parameters (tasks with domain randomisation)."""
 
     def _apply_reset_noise(self) -> None:
         s = self._reset_noise_scale

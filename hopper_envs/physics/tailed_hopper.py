@@ -36,11 +36,17 @@ class TailedHopperPhysics:
          self._v_tail_slide) = (self._dof.get(n, -1) for n in self.JOINTS)
         self._sensordata = data.sensordata
         self._touch = int(model.sensor_adr[model.sensor("foot_touch").id])
+        self._com_vel = int(model.sensor_adr[model.sensor("torso_subtreelinvel").id])
         self._torso = model.body("torso").id
         self._tail_mass_body = model.body("tail_mass").id
         self.actuator_names = tuple(model.actuator(i).name for i in range(model.nu))
-        # Constants of the hot path, read once.
-        self._k = float(model.jnt_stiffness[model.joint("leg").id])
+        self._torso_geom = model.geom("torso_collision").id
+        self._floor_geom = model.geom("floor").id
+        self.refresh_constants()
+
+    def refresh_constants(self) -> None:
+        """Re-read the model constants cached for the hot path (after changing the model)."""
+        self._k = float(self.model.jnt_stiffness[self.model.joint("leg").id])
         self._spring_scale = self._k / (2.0 * self.sprung_mass() * GRAVITY)
 
     # -- structure ---------------------------------------------------------------------
@@ -99,6 +105,25 @@ class TailedHopperPhysics:
     def foot_in_contact(self) -> bool:
         """Whether the foot touches the ground (touch sensor of the last physics step)."""
         return self._sensordata[self._touch] > 0.0
+
+    def com_velocity(self) -> tuple[float, float]:
+        """(forward, vertical) velocity of the robot's centre of mass, m/s (sensor of the
+        last physics step)."""
+        return (float(self._sensordata[self._com_vel]),
+                float(self._sensordata[self._com_vel + 2]))
+
+    def com_offset(self) -> float:
+        """Forward offset of the robot's centre of mass from the hip, m (world frame)."""
+        return float(self.data.subtree_com[self._torso][0] - self.data.xpos[self._torso][0])
+
+    def torso_touches_ground(self) -> bool:
+        """Whether the torso's collision box touches the floor (latest physics step)."""
+        data, torso, floor = self.data, self._torso_geom, self._floor_geom
+        for i in range(data.ncon):
+            pair = data.contact.geom[i]
+            if (pair[0] == torso and pair[1] == floor) or (pair[0] == floor and pair[1] == torso):
+                return True
+        return False
 
     def foot_force(self) -> float:
         """Normal force on the foot, N (touch sensor)."""
@@ -169,6 +194,24 @@ class TailedHopperPhysics:
         return (float(q[self._q_rootz]), float(v[self._v_rootz]), float(q[self._q_leg]),
                 float(v[self._v_leg]), float(q[self._q_tail]), float(v[self._v_tail]),
                 self._sensordata[self._touch] > 0.0)
+
+    def planar_state(self) -> tuple[float, ...]:
+        """(torso x velocity m/s, body pitch rad, pitch rate rad/s, hip angle rad, hip rate
+        rad/s) in one read: with ``hop_state`` the hot path of the planar tasks. Needs the
+        ``rootx``, ``rooty`` and ``hip`` joints."""
+        q, v = self._qpos_view, self._qvel_view
+        return (float(v[self._v_rootx]), float(q[self._q_rooty]), float(v[self._v_rooty]),
+                float(q[self._q_hip]), float(v[self._v_hip]))
+
+    def leg_world_angle(self) -> float:
+        """Leg angle from the vertical in the world, rad (body pitch + hip); positive puts
+        the foot behind the hip."""
+        return self.body_pitch() + self.hip_angle()
+
+    def leg_length_rest(self) -> float:
+        """Hip-to-ground distance of the unloaded leg (natural length l01), m."""
+        foot = self.model.geom("foot")
+        return float(-self.model.body("foot").pos[2] - foot.pos[2] + foot.size[0])
 
     # -- derived ---------------------------------------------------------------------
     def energy_apex_estimate(self) -> float:

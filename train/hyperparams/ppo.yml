@@ -22,3 +22,13 @@ default: &default
 
 hopper_envs/VerticalHop-v0:
   <<: *default
+
+hopper_envs/ForwardHop-v0:
+  <<: *default
+  # 500 Hz control and ~0.3 s hops: a 0.99 discount sees 0.2 s ahead, less than one hop,
+  # and a residual then trades a later fall for reward now; 0.998 sees about 1 s.
+  n_timesteps: 1000000
+  gamma: 0.998
+  n_steps: 2048
+  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  residual_scale: 0.2

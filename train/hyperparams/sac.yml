@@ -19,3 +19,6 @@ default: &default
 
 hopper_envs/VerticalHop-v0:
   <<: *default
+
+hopper_envs/ForwardHop-v0:
+  <<: *default

@@ -1,0 +1,100 @@
+"""Domain randomisation of the tailed hopper's dynamics, always drawn around the nominal
+model (never compounding across episodes)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from hopper_envs.envs.base import check_range
+
+
+@dataclass(frozen=True)
+class DynamicsRanges:
+    """Ranges of the per-episode draws; ``(1, 1)`` (or ``friction`` None) disables one.
+
+    Attributes:
+        leg_stiffness_scale: factor on the leg spring stiffness k.
+        body_mass_scale: factor on the torso's mass and inertia.
+        tail_mass_scale: factor on the tail end mass m2 (and its inertia).
+        friction: absolute sliding friction coefficient of the foot and the floor, or None
+            to keep the model's.
+    """
+
+    leg_stiffness_scale: tuple[float, float] = (1.0, 1.0)
+    body_mass_scale: tuple[float, float] = (1.0, 1.0)
+    tail_mass_scale: tuple[float, float] = (1.0, 1.0)
+    friction: tuple[float, float] | None = None
+
+    @classmethod
+    def checked(cls, **ranges) -> "DynamicsRanges":
+        """Build from constructor arguments, raising ``ValueError`` naming a bad one."""
+        out = {}
+        for name, value in ranges.items():
+            if value is None and name == "friction_range":
+                out["friction"] = None
+                continue
+            low, high = check_range(name, value, lower=1e-6)
+            out[name.removesuffix("_range")] = (low, high)
+        return cls(**out)
+
+    @property
+    def enabled(self) -> bool:
+        scales = (self.leg_stiffness_scale, self.body_mass_scale, self.tail_mass_scale)
+        return self.friction is not None or any(r != (1.0, 1.0) for r in scales)
+
+
+class DynamicsRandomizer:
+    """Remembers the nominal model; ``apply(draw)`` sets one episode's parameters."""
+
+    def __init__(self, model: mujoco.MjModel, ranges: DynamicsRanges):
+        self.model, self.ranges = model, ranges
+        self._leg = model.joint("leg").id
+        self._torso = model.body("torso").id
+        self._tail = model.body("tail_mass").id
+        self._contact_geoms = [model.geom("foot").id, model.geom("floor").id]
+        self.nominal = {
+            "stiffness": model.jnt_stiffness.copy(), "mass": model.body_mass.copy(),
+            "inertia": model.body_inertia.copy(), "friction": model.geom_friction.copy(),
+        }
+
+    def draw(self, rng: np.random.Generator) -> dict[str, float]:
+        """One episode's draw: the scale factors and the friction coefficient."""
+        r = self.ranges
+        draw = {name: float(rng.uniform(*getattr(r, name)))
+                for name in ("leg_stiffness_scale", "body_mass_scale", "tail_mass_scale")}
+        draw["friction"] = float(rng.uniform(*r.friction)) if r.friction is not None \
+            else float(self.nominal["friction"][self._contact_geoms[0], 0])
+        return draw
+
+    def draw_nominal(self) -> dict[str, float]:
+        """The draw that leaves the model nominal."""
+        return {"leg_stiffness_scale": 1.0, "body_mass_scale": 1.0, "tail_mass_scale": 1.0,
+                "friction": float(self.nominal["friction"][self._contact_geoms[0], 0])}
+
+    def apply(self, data: mujoco.MjData, draw: dict[str, float]) -> None:
+        """Set the model to nominal x ``draw`` and recompute MuJoCo's derived constants."""
+        m, n = self.model, self.nominal
+        m.jnt_stiffness[:] = n["stiffness"]
+        m.jnt_stiffness[self._leg] *= draw["leg_stiffness_scale"]
+        m.body_mass[:] = n["mass"]
+        m.body_inertia[:] = n["inertia"]
+        for body, scale in ((self._torso, draw["body_mass_scale"]),
+                            (self._tail, draw["tail_mass_scale"])):
+            m.body_mass[body] *= scale
+            m.body_inertia[body] *= scale
+        m.geom_friction[:] = n["friction"]
+        m.geom_friction[self._contact_geoms, 0] = draw["friction"]
+        mujoco.mj_setConst(m, data)
+
+    def info(self, draw: dict[str, float]) -> dict[str, float]:
+        """The drawn physical values, for ``info``."""
+        n = self.nominal
+        return {
+            "dr_leg_stiffness": float(n["stiffness"][self._leg] * draw["leg_stiffness_scale"]),
+            "dr_body_mass": float(n["mass"][self._torso] * draw["body_mass_scale"]),
+            "dr_tail_mass": float(n["mass"][self._tail] * draw["tail_mass_scale"]),
+            "dr_friction": draw["friction"],
+        }
