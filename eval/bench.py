@@ -3,7 +3,8 @@
 For each env it measures, on the unwrapped env with pre-drawn random actions:
 
 * ``raw``: the MuJoCo limit for the same model, ``mj_step(model, data, nstep=frame_skip)``
-  with the control set, i.e. the same physics steps per control step;
+  with the control set, i.e. the same physics steps per control step, on the same actions
+  and reset where the env's episodes ended (a fallen robot costs MuJoCo more contacts);
 * ``env``: the bare env's ``step``;
 * ``gym.make``: the env through ``gym.make``'s wrappers (order enforcing, checker, time limit);
 * ``baseline``: the env driven by its analytic controller;
@@ -36,28 +37,35 @@ def _best(fn, repeats: int) -> float:
     return best
 
 
-def time_raw(env, actions) -> float:
+def time_raw(env, actions, resets=frozenset()) -> float:
+    """Seconds per ``mj_step(nstep=frame_skip)``, resetting the env at the step indices in
+    ``resets`` (where the env's own episodes ended) so both visit the same kind of states."""
     u = env.unwrapped
     model, data, n = u.model, u.data, u.frame_skip
     env.reset(seed=0)
     t = time.perf_counter()
-    for a in actions:
+    for i, a in enumerate(actions):
         data.ctrl[:] = a
         mujoco.mj_step(model, data, nstep=n)
+        if i in resets:
+            env.reset()
     return (time.perf_counter() - t) / len(actions)
 
 
-def time_steps(env, actions, act=None) -> float:
-    """Seconds per step; ``act(env, obs)`` replaces the pre-drawn action when given."""
+def time_steps(env, actions, act=None, resets=None) -> float:
+    """Seconds per step; ``act(env, obs)`` replaces the pre-drawn action when given. The
+    indices of steps that ended an episode are added to ``resets`` when given."""
     obs, _ = env.reset(seed=0)
     step = env.step
     t = time.perf_counter()
-    for a in actions:
+    for i, a in enumerate(actions):
         if act is not None:
             a = act(env, obs)
         obs, _, terminated, truncated, _ = step(a)
         if terminated or truncated:
             obs, _ = env.reset()
+            if resets is not None:
+                resets.add(i)
     return (time.perf_counter() - t) / len(actions)
 
 
@@ -67,8 +75,9 @@ def bench_env(env_id: str, steps: int, repeats: int, with_policy: bool) -> dict:
     u = env.unwrapped
     actions = rng.uniform(-1, 1, size=(steps, u.model.nu)).astype(np.float32)
     out = {"frame_skip": u.frame_skip, "timestep": u.model.opt.timestep}
-    out["raw"] = 1.0 / _best(lambda: time_raw(env, actions), repeats)
-    out["env"] = 1.0 / _best(lambda: time_steps(u, actions), repeats)
+    resets: set[int] = set()
+    out["env"] = 1.0 / _best(lambda: time_steps(u, actions, resets=resets), repeats)
+    out["raw"] = 1.0 / _best(lambda: time_raw(env, actions, resets), repeats)
     out["gym.make"] = 1.0 / _best(lambda: time_steps(env, actions), repeats)
     controller = make_baseline(env_id, u)
     out["baseline"] = 1.0 / _best(

@@ -279,6 +279,13 @@ def check_nonnegative(name: str, value: float) -> None:
         raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
 
 
+def check_positive(name: str, value: float) -> None:
+    """Validate a finite number argument > 0; raise ``ValueError`` naming it."""
+    check_nonnegative(name, value)
+    if value == 0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+
+
 def check_range(name: str, value, lower: float = -math.inf) -> tuple[float, float]:
     """Validate a ``(low, high)`` constructor argument; raise ``ValueError`` naming it."""
     try:

@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 
 from hopper_envs import rewards
-from hopper_envs.envs.base import DEFAULT_SIZE, HopperEnvBase, check_nonnegative, check_range
+from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, check_nonnegative,
+                                   check_positive, check_range)
 from hopper_envs.envs.hop_tracker import HopTracker
 from hopper_envs.envs.randomization import DynamicsRandomizer, DynamicsRanges
 from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
@@ -214,9 +215,7 @@ class VerticalHopEnv(TailedHopperEnv):
         target_height_range = check_range("target_height_range", target_height_range, 0.0)
         for name in ("apex_weight", "healthy_reward", "ctrl_cost_weight"):
             check_nonnegative(name, locals()[name])
-        check_nonnegative("apex_tolerance", apex_tolerance)
-        if apex_tolerance == 0:
-            raise ValueError("apex_tolerance must be > 0, got 0")
+        check_positive("apex_tolerance", apex_tolerance)
         self._apex_weight = float(apex_weight)
         self._apex_tolerance = float(apex_tolerance)
         self._healthy_reward = float(healthy_reward)
@@ -417,9 +416,7 @@ class ForwardHopEnv(TailedHopperEnv):
                      "fall_height"):
             check_nonnegative(name, locals()[name])
         for name in ("speed_tolerance", "speed_filter_time", "pitch_tolerance", "fall_pitch"):
-            check_nonnegative(name, locals()[name])
-            if locals()[name] == 0:
-                raise ValueError(f"{name} must be > 0, got 0")
+            check_positive(name, locals()[name])
         self._weights = {"speed": float(speed_weight), "upright": float(upright_weight),
                          "alive": float(healthy_reward), "ctrl": float(ctrl_cost_weight)}
         self._speed_tolerance = float(speed_tolerance)
@@ -449,6 +446,7 @@ class ForwardHopEnv(TailedHopperEnv):
             self._dr_draw = self._randomizer.draw_nominal()
             self._dr_info = self._randomizer.info(self._dr_draw)
         super()._init_task(command)
+        self._refresh_constants()
         self._speed_average = self.physics.torso_x_velocity()
         self._update_planar()
 
@@ -480,8 +478,7 @@ class ForwardHopEnv(TailedHopperEnv):
 
     def _update_planar(self) -> None:
         self._planar = self.physics.planar_state()
-        blend = min(1.0, self.dt / self._speed_filter_time)
-        self._speed_average += blend * (self._planar[0] - self._speed_average)
+        self._speed_average += self._speed_blend * (self._planar[0] - self._speed_average)
         self._fallen = self._check_fallen()
         stance = self.hops.stance_duration
         self._stance_estimate = stance if stance == stance else self._nominal_stance
@@ -491,10 +488,11 @@ class ForwardHopEnv(TailedHopperEnv):
         """Duration of the latest stance, s (pi / omega before the first one)."""
         return self._stance_estimate
 
-    @property
-    def _nominal_stance(self) -> float:
+    def _refresh_constants(self) -> None:
+        """Constants of the hot path: the speed filter's blend and the nominal stance time."""
         p = self.physics
-        return math.pi * math.sqrt(p.sprung_mass() / p.leg_stiffness())
+        self._speed_blend = min(1.0, self.dt / self._speed_filter_time)
+        self._nominal_stance = math.pi * math.sqrt(p.sprung_mass() / p.leg_stiffness())
 
     # -- observation, reward, termination ------------------------------------------------
     def _get_obs(self) -> np.ndarray:

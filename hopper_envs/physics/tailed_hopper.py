@@ -42,6 +42,10 @@ class TailedHopperPhysics:
         self.actuator_names = tuple(model.actuator(i).name for i in range(model.nu))
         self._torso_geom = model.geom("torso_collision").id
         self._floor_geom = model.geom("floor").id
+        # The torso box cannot reach the floor while its centre is higher than the box's
+        # half-diagonal in the x-z plane: below that height the contacts are scanned.
+        box = model.geom_size[self._torso_geom]
+        self._torso_reach = float(np.hypot(box[0], box[2]) - model.body("torso").pos[2])
         self.refresh_constants()
 
     def refresh_constants(self) -> None:
@@ -118,6 +122,8 @@ class TailedHopperPhysics:
 
     def torso_touches_ground(self) -> bool:
         """Whether the torso's collision box touches the floor (latest physics step)."""
+        if self.torso_height() > self._torso_reach:
+            return False
         data, torso, floor = self.data, self._torso_geom, self._floor_geom
         for i in range(data.ncon):
             pair = data.contact.geom[i]
