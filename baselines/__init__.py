@@ -20,7 +20,8 @@ def make_baseline(env_id: str, env):
     try:
         factory = _BASELINES[env_id]
     except KeyError:
-        raise ValueError(f"env_id={env_id!r} has no baseline; known: {sorted(_BASELINES)}")
+        raise ValueError(
+            f"env_id={env_id!r} has no baseline; known: {sorted(_BASELINES)}") from None
     return factory(env)
 
 

@@ -18,7 +18,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 
 import hopper_envs
 from eval import policies as policy_lib

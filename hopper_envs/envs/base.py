@@ -147,7 +147,7 @@ class HopperEnvBase(MujocoEnv):
                 array = np.asarray(action, dtype=np.float64)
             except (TypeError, ValueError) as exc:
                 raise ValueError(
-                    f"action must be numeric with shape {self._action_shape}: {exc}")
+                    f"action must be numeric with shape {self._action_shape}: {exc}") from exc
         if array.shape != self._action_shape:
             raise ValueError(
                 f"action has shape {array.shape}, expected {self._action_shape}")
@@ -291,7 +291,8 @@ def check_range(name: str, value, lower: float = -math.inf) -> tuple[float, floa
     try:
         low, high = (float(v) for v in value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair (low, high) of numbers, got {value!r}")
+        raise ValueError(
+            f"{name} must be a pair (low, high) of numbers, got {value!r}") from None
     if not (math.isfinite(low) and math.isfinite(high)) or low > high or low < lower:
         raise ValueError(f"{name} must satisfy {lower} <= low <= high, finite; got {value!r}")
     return low, high
