@@ -136,7 +136,7 @@ class RaibertController:
         if hops.phase == FLIGHT:
             target = self.touchdown_angle(p.com_velocity()[0], self.speed_reference,
                                           env.stance_estimate, p.com_offset())
-            leg = pitch + p.hip_angle()
+            leg = p.leg_world_angle()
             leg_rate = pitch_rate + p.hip_rate()
             hip = -g.k_rp * (leg - target) - g.k_rd * leg_rate
             tail = (g.k_fp * pitch + g.k_fd * pitch_rate

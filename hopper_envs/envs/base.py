@@ -66,11 +66,11 @@ class HopperEnvBase(MujocoEnv):
                 f"render_mode must be one of {self.metadata['render_modes']} or None, "
                 f"got {render_mode!r}")
         self._xml_file = xml_file
-        model_path(xml_file)  # fails here, naming xml_file, if it does not exist
+        path = model_path(xml_file)  # fails here, naming xml_file, if it does not exist
         self._reset_noise_scale = float(reset_noise_scale)
 
         MujocoEnv.__init__(
-            self, str(model_path(xml_file)), int(frame_skip), observation_space=None,
+            self, str(path), int(frame_skip), observation_space=None,
             render_mode=render_mode, width=width, height=height, camera_name=camera_name,
             default_camera_config=default_camera_config,
         )
@@ -107,10 +107,6 @@ class HopperEnvBase(MujocoEnv):
     def actuator_names(self) -> tuple[str, ...]:
         """Names of the actuators, in action order."""
         return tuple(self.model.actuator(i).name for i in range(self.model.nu))
-
-    def action_from_ctrl(self, ctrl: np.ndarray) -> np.ndarray:
-        """Map actuator commands (N m, N) to the normalised action space (unclipped)."""
-        return (np.asarray(ctrl, dtype=np.float64) - self._ctrl_center) / self._ctrl_half
 
     # -- step ----------------------------------------------------------------------------
     def step(self, action):

@@ -235,7 +235,3 @@ class TailedHopperPhysics:
         """``energy_apex_estimate`` from given torso height, velocity and deflection."""
         spring = self._spring_scale * deflection * deflection if in_contact else 0.0
         return z + z_dot * z_dot / (2.0 * GRAVITY) + spring
-
-    def state_is_finite(self) -> bool:
-        """Whether qpos and qvel are finite."""
-        return bool(np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all())
