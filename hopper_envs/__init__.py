@@ -11,20 +11,21 @@ from gymnasium.envs.registration import register, registry
 
 __version__ = "0.1.0"
 
+#: env id -> (entry point, max_episode_steps); one line per environment
+_ENVS = {
+    "hopper_envs/VerticalHop-v0": ("hopper_envs.envs.tailed_hopper:VerticalHopEnv", 5000),
+    "hopper_envs/ForwardHop-v0": ("hopper_envs.envs.tailed_hopper:ForwardHopEnv", 5000),
+}
+
 #: every environment id of the suite, in registration order
-ENV_IDS = ("hopper_envs/VerticalHop-v0", "hopper_envs/ForwardHop-v0")
+ENV_IDS = tuple(_ENVS)
 
 
 def register_envs() -> None:
     """Register the suite's environments (idempotent); also Gymnasium's plugin hook."""
-    entry_points = {
-        "hopper_envs/VerticalHop-v0": "hopper_envs.envs.tailed_hopper:VerticalHopEnv",
-        "hopper_envs/ForwardHop-v0": "hopper_envs.envs.tailed_hopper:ForwardHopEnv",
-    }
-    for env_id, entry_point in entry_points.items():
+    for env_id, (entry_point, max_episode_steps) in _ENVS.items():
         if env_id not in registry:
-            register(id=env_id, entry_point=entry_point,
-                     max_episode_steps=5000)  # 10 s at 500 Hz
+            register(id=env_id, entry_point=entry_point, max_episode_steps=max_episode_steps)
 
 
 register_envs()
