@@ -7,11 +7,13 @@ baseline controller for an environment id.
 from __future__ import annotations
 
 from baselines.energy_pumping import EnergyPumpingController, EnergyPumpingGains
+from baselines.flip import FlipController, FlipGains
 from baselines.raibert import RaibertController, RaibertGains
 
 _BASELINES = {
     "hopper_envs/VerticalHop-v0": EnergyPumpingController,
     "hopper_envs/ForwardHop-v0": RaibertController,
+    "hopper_envs/FrontFlip-v0": FlipController,
 }
 
 
@@ -25,5 +27,6 @@ def make_baseline(env_id: str, env):
     return factory(env)
 
 
-__all__ = ["EnergyPumpingController", "EnergyPumpingGains", "RaibertController",
+__all__ = ["EnergyPumpingController", "EnergyPumpingGains", "FlipController", "FlipGains",
+           "RaibertController",
            "RaibertGains", "make_baseline"]

@@ -96,6 +96,7 @@ class RaibertController:
         self.pump.reset()
         self.speed_integral = 0.0  # m, placement offset from the per-hop speed integral
         self.speed_reference = 0.0  # m/s, slews towards the command (robots start at rest)
+        self.upright_pitch = 0.0  # rad, the body pitch taken as level (2 pi after a flip)
         self._hops_seen = 0
 
     def foot_placement(self, x_dot: float, target_speed: float, stance_time: float) -> float:
@@ -125,7 +126,7 @@ class RaibertController:
     def act(self, env) -> np.ndarray:
         p, hops, g = env.physics, env.hops, self.gains
         self.pump.observe(hops, g.hop_height)
-        pitch, pitch_rate = p.body_pitch(), p.body_pitch_rate()
+        pitch, pitch_rate = p.body_pitch() - self.upright_pitch, p.body_pitch_rate()
         if hops.hop_count != self._hops_seen:  # once per hop, at the apex
             self._hops_seen = hops.hop_count
             step = env.target_speed - self.speed_reference
@@ -136,7 +137,7 @@ class RaibertController:
         if hops.phase == FLIGHT:
             target = self.touchdown_angle(p.com_velocity()[0], self.speed_reference,
                                           env.stance_estimate, p.com_offset())
-            leg = p.leg_world_angle()
+            leg = pitch + p.hip_angle()  # world leg angle (``leg_world_angle``), upright-relative
             leg_rate = pitch_rate + p.hip_rate()
             hip = -g.k_rp * (leg - target) - g.k_rd * leg_rate
             tail = (g.k_fp * pitch + g.k_fd * pitch_rate

@@ -49,6 +49,21 @@ def forward_hop(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
             "success": float(falls == 0.0 and error <= SPEED_SUCCESS)}
 
 
+def front_flip(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
+    """``success`` (the env's predicate: a single flight turning >= 2 pi - 0.35 rad, an
+    upright landing, three hops with no fall, all before the episode ends);
+    ``flip_angle_rad``: the largest rotation within one flight; ``landed_rate``: 1 if a flip
+    flight ended in an upright landing; ``peak_pitch_rate``: largest |pitch rate|, rad/s;
+    ``falls``: 1 if the robot fell (at any time, also after a success)."""
+    last = steps[-1]
+    return {"flip_angle_rad": float(last["max_flip_angle"]),
+            "landed_rate": float(last["landing_state"] == "upright"),
+            "peak_pitch_rate": float(last["peak_pitch_rate"]),
+            "hops_after_landing": float(last["hops_after_landing"]),
+            "falls": float(last["fallen"]),
+            "success": float(any(s["success"] for s in steps))}
+
+
 #: env id -> (metric function, the info keys it needs, headline metrics for tables)
 METRICS = {
     "hopper_envs/VerticalHop-v0": (
@@ -60,5 +75,12 @@ METRICS = {
         forward_hop,
         ("target_speed", "x_position", "time", "body_pitch", "hop_count", "forward_speed"),
         ("speed_error_mps", "pitch_rms_rad", "falls"),
+    ),
+    "hopper_envs/FrontFlip-v0": (
+        front_flip,
+        ("max_flip_angle", "landing_state", "peak_pitch_rate", "hops_after_landing",
+         "fallen", "success", "time", "body_pitch", "flip_angle", "phase", "apex_event",
+         "last_apex_height", "tail_retraction", "x_position"),
+        ("flip_angle_rad", "landed_rate", "peak_pitch_rate", "falls"),
     ),
 }

@@ -7,7 +7,7 @@ repository's top-level ``assets/`` folder; a wheel ships the same folder as
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import mujoco
@@ -46,8 +46,13 @@ def model_path(xml_file: str | Path) -> Path:
     return path
 
 
-def load_model(xml_file: str | Path, locked_joints: Iterable[str] = ()) -> mujoco.MjModel:
+def load_model(xml_file: str | Path, locked_joints: Iterable[str] = (),
+               actuator_limits: Mapping[str, float] | None = None) -> mujoco.MjModel:
     """Compile ``xml_file``, welding the joints named in ``locked_joints`` at position 0.
+
+    ``actuator_limits`` maps actuator names to a task limit ``L``: the actuator's
+    ``ctrlrange`` becomes ``[-L, L]``, which must lie within the model's own range (a task
+    may use less of a motor than its peak, never more).
 
     A locked joint is removed from the model (its body is rigidly attached to its parent at
     the joint's reference position), together with the actuators that drive it. Keyframes
@@ -55,15 +60,18 @@ def load_model(xml_file: str | Path, locked_joints: Iterable[str] = ()) -> mujoc
 
     Raises:
         FileNotFoundError: the model file does not exist.
-        ValueError: ``locked_joints`` names a joint the model does not have.
+        ValueError: ``locked_joints`` names a joint the model does not have, or
+            ``actuator_limits`` an unknown actuator or a limit outside its range.
     """
     path = model_path(xml_file)
     locked = tuple(locked_joints)
-    if not locked:
+    limits = dict(actuator_limits or {})
+    if not locked and not limits:
         return mujoco.MjModel.from_xml_path(str(path))
 
     spec = mujoco.MjSpec.from_file(str(path))
     full = spec.compile()
+    _set_actuator_limits(spec, full, limits)
     names = [full.joint(j).name for j in range(full.njnt)]
     unknown = sorted(set(locked) - set(names))
     if unknown:
@@ -78,7 +86,10 @@ def load_model(xml_file: str | Path, locked_joints: Iterable[str] = ()) -> mujoc
         np.arange(full.jnt_qposadr[full.joint(n).id],
                   full.jnt_qposadr[full.joint(n).id] + 1) for n in kept
     ]) if kept else np.zeros(0, dtype=int)
+    kept_dof = np.array([full.jnt_dofadr[full.joint(n).id] for n in kept], dtype=int)
     key_qpos = {spec.keys[k].name: np.asarray(full.key_qpos[k])[kept_qpos].copy()
+                for k in range(full.nkey)}
+    key_qvel = {spec.keys[k].name: np.asarray(full.key_qvel[k])[kept_dof].copy()
                 for k in range(full.nkey)}
 
     for actuator in list(spec.actuators):
@@ -88,4 +99,19 @@ def load_model(xml_file: str | Path, locked_joints: Iterable[str] = ()) -> mujoc
         spec.delete(spec.joint(joint))
     for key in spec.keys:
         key.qpos = key_qpos[key.name]
+        key.qvel = key_qvel[key.name]
     return spec.compile()
+
+
+def _set_actuator_limits(spec: mujoco.MjSpec, full: mujoco.MjModel,
+                         limits: Mapping[str, float]) -> None:
+    names = [full.actuator(i).name for i in range(full.nu)]
+    for name, limit in limits.items():
+        if name not in names:
+            raise ValueError(f"actuator_limits: {name!r} not in the model's actuators {names}")
+        low, high = full.actuator(name).ctrlrange
+        if isinstance(limit, bool) or not (isinstance(limit, (int, float, np.number))
+                                            and 0 < limit <= min(-low, high)):
+            raise ValueError(f"actuator_limits: {name}={limit!r} must be in (0, "
+                             f"{min(-low, high)}] (the model's ctrlrange {[low, high]})")
+        spec.actuator(name).ctrlrange = [-float(limit), float(limit)]

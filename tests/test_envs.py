@@ -175,7 +175,13 @@ def test_depth_array_rendering(env_id):
     assert depth.shape == (120, 160) and np.isfinite(depth).all() and depth.std() > 0
 
 
+def _needs_command(env):
+    if not getattr(env.unwrapped, "command_name", None):
+        pytest.skip("the task has no command")
+
+
 def test_command_can_be_fixed_through_reset_options(env):
+    _needs_command(env)
     u = env.unwrapped
     low, high = u.command_range
     value = low + 0.25 * (high - low)
@@ -187,6 +193,8 @@ def test_command_can_be_fixed_through_reset_options(env):
 @pytest.mark.parametrize("options", [{"bogus": 1.0}, "out_of_range", "nan"])
 def test_bad_reset_options_raise_and_lose_nothing(env, options):
     u = env.unwrapped
+    if options != {"bogus": 1.0}:
+        _needs_command(env)
     env.reset(seed=0)
     env.step(env.action_space.sample())
     before = _physics_state(env)
@@ -200,6 +208,7 @@ def test_bad_reset_options_raise_and_lose_nothing(env, options):
 
 
 def test_commands_are_sampled_within_the_range(env):
+    _needs_command(env)
     u = env.unwrapped
     low, high = u.command_range
     values = [env.reset(seed=s)[1][u.command_name] for s in range(20)]

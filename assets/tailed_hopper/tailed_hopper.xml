@@ -31,7 +31,9 @@
       <default class="hip">
         <!-- armature: gear-reflected rotor inertia of the hip motor (design choice, README) -->
         <joint type="hinge" axis="0 1 0" damping="0.01" armature="0.004" range="-1.0 1.0"/>
-        <motor ctrlrange="-10 10"/>
+        <!-- 20 N m peak: sized for the front flip's thrust torque, eq. (81)/(109) (README,
+             "Flip sizing"); the hopping tasks use a 10 N m task limit of it. -->
+        <motor ctrlrange="-20 20"/>
       </default>
       <default class="tail">
         <joint type="hinge" axis="0 1 0" damping="0.01" range="-0.6 1.5"/>
@@ -39,7 +41,9 @@
         <geom type="capsule" size="0.006" rgba="0.3 0.3 0.3 1"/>
       </default>
       <default class="tail_slide">
-        <joint type="slide" axis="1 0 0" damping="1" range="0 0.15"/>
+        <!-- 0.20 m of travel: the tail mass moves from 0.30 m to 0.10 m from the pivot,
+             I_flight / I_stance = 0.52 (README, "Flip sizing") -->
+        <joint type="slide" axis="1 0 0" damping="1" range="0 0.2"/>
         <motor ctrlrange="-60 60"/>
       </default>
       <default class="collision">
@@ -106,5 +110,8 @@
          spring compressed by m g / k = 3.9 mm and the foot 0.44 mm into the soft contact. -->
     <key name="stand" qpos="0 -0.0043 0 0 -0.0039 0 0"/>
     <key name="drop" qpos="0 0.08 0 0 0 0 0"/>
+    <!-- hop: hopping in place, falling through 0.03 m above touchdown at the speed of a
+         0.08 m hop (start of FrontFlip-v0) -->
+    <key name="hop" qpos="0 0.03 0 0 0 0 0" qvel="0 -0.99 0 0 0 0 0"/>
   </keyframe>
 </mujoco>

@@ -56,6 +56,7 @@ class HopperEnvBase(MujocoEnv):
         height: int = DEFAULT_SIZE,
         camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
+        actuator_limits: dict[str, float] | None = None,
     ):
         if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) \
                 or frame_skip < 1:
@@ -66,6 +67,7 @@ class HopperEnvBase(MujocoEnv):
                 f"render_mode must be one of {self.metadata['render_modes']} or None, "
                 f"got {render_mode!r}")
         self._xml_file = xml_file
+        self._actuator_limits = dict(actuator_limits or {})
         path = model_path(xml_file)  # fails here, naming xml_file, if it does not exist
         self._reset_noise_scale = float(reset_noise_scale)
 
@@ -94,7 +96,7 @@ class HopperEnvBase(MujocoEnv):
 
     # -- model ---------------------------------------------------------------------------
     def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
-        model = load_model(self._xml_file, self.locked_joints)
+        model = load_model(self._xml_file, self.locked_joints, self._actuator_limits)
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
         return model, mujoco.MjData(model)

@@ -16,6 +16,7 @@ import numpy as np
 from hopper_envs import rewards
 from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, check_nonnegative,
                                    check_positive, check_range)
+from hopper_envs.envs.flip_tracker import UPRIGHT, FlipTracker, upright_error
 from hopper_envs.envs.hop_tracker import HopTracker
 from hopper_envs.envs.randomization import DynamicsRandomizer, DynamicsRanges
 from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
@@ -26,10 +27,11 @@ _DEFAULT_XML = "tailed_hopper/scene.xml"
 class TailedHopperEnv(HopperEnvBase):
     """Shared base of the tailed-hopper tasks; not registered by itself."""
 
-    #: name of the scalar task command, its ``reset(options=...)`` key and obs entry
-    command_name: str = ""
+    #: name of the scalar task command, its ``reset(options=...)`` key and obs entry;
+    #: None for a task without a command
+    command_name: str | None = None
 
-    def __init__(self, command_range: tuple[float, float], **kwargs):
+    def __init__(self, command_range: tuple[float, float] | None, **kwargs):
         self._command_range = command_range
         super().__init__(**kwargs)
 
@@ -38,7 +40,8 @@ class TailedHopperEnv(HopperEnvBase):
         if not hasattr(self, "physics"):
             self.physics = TailedHopperPhysics(self.model, self.data)
         if command is None:
-            command = {self.command_name: float(np.mean(self._command_range))}
+            command = ({self.command_name: float(np.mean(self._command_range))}
+                       if self.command_name else {})
         self.command = dict(command)
         self.hops = HopTracker(standing_height=self.physics.standing_height())
         self.hops.start(self.physics)
@@ -66,26 +69,32 @@ class TailedHopperEnv(HopperEnvBase):
 
     # -- commands ------------------------------------------------------------------------
     @property
-    def command_range(self) -> tuple[float, float]:
-        """(low, high) of the task command ``command_name``."""
+    def command_range(self) -> tuple[float, float] | None:
+        """(low, high) of the task command ``command_name`` (None without a command)."""
         return self._command_range
 
     def command_options(self, fraction: float) -> dict[str, float]:
-        """``reset`` options that fix the command at ``fraction`` (0..1) of its range."""
+        """``reset`` options that fix the command at ``fraction`` (0..1) of its range
+        (none for a task without a command)."""
+        if not self.command_name:
+            return {}
         low, high = self._command_range
         return {self.command_name: low + float(fraction) * (high - low)}
 
     def _sample_command(self) -> dict[str, float]:
+        if not self.command_name:
+            return {}
         low, high = self._command_range
         return {self.command_name: float(self.np_random.uniform(low, high))}
 
     def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
         options = {} if options is None else options
-        unknown = set(options) - {self.command_name}
+        accepted = [self.command_name] if self.command_name else []
+        unknown = set(options) - set(accepted)
         if unknown:
             raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
-                             f"accepted: {[self.command_name]}")
-        if self.command_name not in options:
+                             f"accepted: {accepted}")
+        if not accepted or self.command_name not in options:
             return None
         value = options[self.command_name]
         low, high = self._command_range
@@ -287,8 +296,11 @@ class ForwardHopEnv(TailedHopperEnv):
 
     | Num | Action      | Scaled to     | Actuator |
     |-----|-------------|---------------|----------|
-    | 0   | hip torque  | [-10, 10] N m | ``hip``  |
+    | 0   | hip torque  | [-10, 10] N m (``hip_torque_limit``) | ``hip``  |
     | 1   | tail torque | [-10, 10] N m | ``tail`` |
+
+    The hip motor's peak is 20 N m (sized for ``FrontFlip-v0``); hopping uses a task limit
+    of 10 N m of it.
 
     ## Observation Space
 
@@ -361,6 +373,7 @@ class ForwardHopEnv(TailedHopperEnv):
     | ``ctrl_cost_weight``        | float | 0.05          | weight of the control cost |
     | ``fall_pitch``              | float | 0.8           | pitch beyond which the robot has fallen, rad |
     | ``fall_height``             | float | 0.12          | torso drop below touchdown height that counts as a fall, m |
+    | ``hip_torque_limit``        | float | 10.0          | task limit on the hip torque, N m (at most the motor's 20) |
     | ``leg_stiffness_scale_range`` | pair | (1, 1)      | factor on k drawn per episode |
     | ``body_mass_scale_range``   | pair  | (1, 1)        | factor on the torso mass and inertia |
     | ``tail_mass_scale_range``   | pair  | (1, 1)        | factor on the tail mass |
@@ -399,6 +412,7 @@ class ForwardHopEnv(TailedHopperEnv):
         ctrl_cost_weight: float = 0.05,
         fall_pitch: float = 0.8,
         fall_height: float = 0.12,
+        hip_torque_limit: float = 10.0,
         leg_stiffness_scale_range: tuple[float, float] = (1.0, 1.0),
         body_mass_scale_range: tuple[float, float] = (1.0, 1.0),
         tail_mass_scale_range: tuple[float, float] = (1.0, 1.0),
@@ -415,7 +429,8 @@ class ForwardHopEnv(TailedHopperEnv):
         for name in ("speed_weight", "upright_weight", "healthy_reward", "ctrl_cost_weight",
                      "fall_height"):
             check_nonnegative(name, locals()[name])
-        for name in ("speed_tolerance", "speed_filter_time", "pitch_tolerance", "fall_pitch"):
+        for name in ("speed_tolerance", "speed_filter_time", "pitch_tolerance", "fall_pitch",
+                     "hip_torque_limit"):
             check_positive(name, locals()[name])
         self._weights = {"speed": float(speed_weight), "upright": float(upright_weight),
                          "alive": float(healthy_reward), "ctrl": float(ctrl_cost_weight)}
@@ -427,12 +442,18 @@ class ForwardHopEnv(TailedHopperEnv):
             leg_stiffness_scale_range=leg_stiffness_scale_range,
             body_mass_scale_range=body_mass_scale_range,
             tail_mass_scale_range=tail_mass_scale_range, friction_range=friction_range)
-        super().__init__(
-            command_range=target_speed_range, xml_file=xml_file, frame_skip=frame_skip,
-            reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
-            height=height, camera_name=camera_name,
-            default_camera_config=default_camera_config,
-        )
+        try:
+            super().__init__(
+                command_range=target_speed_range, xml_file=xml_file, frame_skip=frame_skip,
+                reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
+                height=height, camera_name=camera_name,
+                default_camera_config=default_camera_config,
+                actuator_limits={"hip": hip_torque_limit},
+            )
+        except ValueError as exc:
+            if "actuator_limits" not in str(exc):
+                raise
+            raise ValueError(f"hip_torque_limit={hip_torque_limit!r}: {exc}") from exc
 
     @property
     def target_speed(self) -> float:
@@ -543,4 +564,290 @@ class ForwardHopEnv(TailedHopperEnv):
             "last_apex_height": hops.last_apex if hops.hop_count else 0.0,
             "time": self.data.time,
             **self._dr_info,
+        }
+
+
+class FrontFlipEnv(TailedHopperEnv):
+    r"""
+    ## Description
+
+    The tailed hopper of ``assets/tailed_hopper`` free in the sagittal plane with every
+    joint: body x, z and pitch, an actuated hip, an actuated tail and an actuated tail
+    slide that retracts the tail mass towards the pivot. The robot starts hopping in place;
+    it must pump up its hop, turn a full forward flip (2 pi, nose down) within a single
+    flight, land upright and hop on at least three more times without falling (the
+    hopping-robot document's sec. 8-9). Retracting the tail in flight lowers the pitch
+    inertia to 46 % of the extended value (``assets/tailed_hopper/README.md``, "Flip
+    sizing"), so the body spins 2.2 times faster for the angular momentum it left the
+    ground with (eq. (106)).
+
+    The body pitch is tracked as a cumulative angle, never wrapped (the ``rooty`` hinge):
+    after one flip it reads about 2 pi; ``upright_error`` is its distance from the nearest
+    multiple of 2 pi. The hopping tasks' attitude limit does not apply in the air.
+
+    ## Action Space
+
+    ``Box(-1, 1, (3,), float32)``; finite values outside [-1, 1] are clipped.
+
+    | Num | Action                 | Scaled to     | Actuator     |
+    |-----|------------------------|---------------|--------------|
+    | 0   | hip torque             | [-20, 20] N m | ``hip``      |
+    | 1   | tail torque            | [-10, 10] N m | ``tail``     |
+    | 2   | tail slide force (+ retracts) | [-60, 60] N | ``tail_slide`` |
+
+    ## Observation Space
+
+    ``Box(-1e10, 1e10, (19,), float64)``; indices by name in ``observation_structure``.
+
+    | Num | Observation                                                  | Unit  |
+    |-----|--------------------------------------------------------------|-------|
+    | 0   | torso height above the touchdown height (``rootz``)           | m     |
+    | 1   | torso forward velocity                                       | m/s   |
+    | 2   | torso vertical velocity                                      | m/s   |
+    | 3   | body pitch, cumulative (positive nose down)                  | rad   |
+    | 4   | body pitch rate                                              | rad/s |
+    | 5   | upright error: pitch from the nearest multiple of 2 pi       | rad   |
+    | 6   | hip angle, leg relative to body                              | rad   |
+    | 7   | hip rate                                                     | rad/s |
+    | 8   | leg spring deflection, negative compressed                   | m     |
+    | 9   | leg spring rate                                              | m/s   |
+    | 10  | tail angle relative to the body, positive up                 | rad   |
+    | 11  | tail rate                                                    | rad/s |
+    | 12  | tail retraction (0 extended, 0.2 fully retracted)            | m     |
+    | 13  | tail retraction rate                                         | m/s   |
+    | 14  | foot contact flag                                            | 0/1   |
+    | 15  | rotation of the current (or latest) flight                   | rad   |
+    | 16  | energy apex estimate above the standing height               | m     |
+    | 17  | landed-upright flag (the flip is done)                       | 0/1   |
+    | 18  | hops since the upright landing, capped at 3                  | 1     |
+
+    ## Rewards
+
+    Additive and weighted; ``reward == sum(info["reward_<term>"])``:
+
+    - ``reward_rotation``: ``rotation_weight`` per radian of forward rotation within one
+      flight, paid on a ratchet (the episode's largest single-flight rotation, capped at
+      2 pi), so rocking back and forth earns nothing and the whole flip pays
+      ``2 pi rotation_weight``.
+    - ``reward_landing``: once, at the touchdown that ends a flip flight:
+      ``landing_weight * exp(-(e / landing_tolerance)^2)``, ``e`` the upright error.
+    - ``reward_hops``: ``hop_weight`` at each of the first three apexes after an upright
+      landing.
+    - ``reward_alive``: ``healthy_reward`` per step, 0 on the step that ends the episode.
+    - ``reward_ctrl``: ``-ctrl_cost_weight * sum(action^2)`` on the clipped action.
+
+    ## Starting State
+
+    Keyframe ``hop``: hopping in place, the torso 0.03 m above its touchdown height and
+    falling at the speed of a 0.08 m hop, level, the tail extended; plus uniform noise of
+    ``reset_noise_scale`` on every qpos and qvel entry (the tail slide stays within its
+    range). The task has no command: ``reset(options=...)`` accepts no keys.
+
+    ## Success
+
+    ``info["success"]`` becomes True once a single flight has turned the body forward by at
+    least ``2 pi - 0.35`` rad, ended in a landing within ``landing_tolerance`` (0.35 rad) of
+    upright, and at least three hops (apexes) have followed with no fall. The episode goes
+    on after success (hopping in place) until it is truncated or the robot falls.
+
+    ## Episode End
+
+    - Termination (``is_fallen``): the torso touches the floor, or drops ``fall_height``
+      below its touchdown height, or the foot is on the ground with the body more than
+      ``fall_pitch`` from upright; or a physics fault (``info["physics_error"]``). No
+      attitude limit in the air.
+    - Truncation: 5 s (2500 steps) through ``max_episode_steps`` in the registration.
+
+    ## Info
+
+    ``reward_<term>``; ``phase``, ``hop_count``, ``apex_event``, ``last_apex_height`` (m, 0
+    until the first apex), ``body_pitch`` (cumulative, rad), ``body_pitch_rate`` (rad/s),
+    ``upright_error`` (rad), ``flip_angle`` (rotation of the current or latest flight,
+    rad), ``max_flip_angle`` (largest so far), ``peak_pitch_rate`` (rad/s),
+    ``tail_retraction`` (m), ``landing_state`` (``pending``/``upright``/``off``),
+    ``landing_event``, ``landing_error`` (rad), ``hops_after_landing``, ``success``,
+    ``fallen``, ``x_position`` (m), ``time`` (s), ``physics_error``.
+
+    ## Arguments
+
+    | Parameter            | Type  | Default                       | Description |
+    |----------------------|-------|-------------------------------|-------------|
+    | ``xml_file``         | str   | ``"tailed_hopper/scene.xml"`` | model |
+    | ``frame_skip``       | int   | 8                             | physics steps (0.25 ms) per control step: 500 Hz |
+    | ``rotation_weight``  | float | 2.0                           | reward per radian of single-flight rotation |
+    | ``landing_weight``   | float | 10.0                          | weight of the landing reward |
+    | ``landing_tolerance``| float | 0.35                          | upright tolerance of a landing, rad (also the reward width) |
+    | ``hop_weight``       | float | 5.0                           | reward per hop after the landing (three paid) |
+    | ``healthy_reward``   | float | 0.005                         | per-step alive reward |
+    | ``ctrl_cost_weight`` | float | 0.002                         | weight of the control cost |
+    | ``fall_pitch``       | float | 0.8                           | upright error beyond which a stance is a fall, rad |
+    | ``fall_height``      | float | 0.12                          | torso drop below touchdown height that counts as a fall, m |
+    | ``reset_noise_scale``| float | 0.01                          | half-width of the reset noise |
+    | ``render_mode``, ``width``, ``height``, ``camera_name`` | | | as in ``VerticalHop-v0`` |
+
+    ## Version History
+
+    - v0: initial version (hopper_envs 0.1.0).
+    """
+
+    locked_joints = ()
+    start_keyframe = "hop"
+    command_name = None
+    reward_term_names = ("rotation", "landing", "hops", "alive", "ctrl")
+    observation_structure = {
+        "torso_height": 0, "forward_velocity": 1, "torso_z_velocity": 2, "body_pitch": 3,
+        "body_pitch_rate": 4, "upright_error": 5, "hip_angle": 6, "hip_rate": 7,
+        "leg_deflection": 8, "leg_rate": 9, "tail_angle": 10, "tail_rate": 11,
+        "tail_retraction": 12, "tail_retraction_rate": 13, "foot_contact": 14,
+        "flip_angle": 15, "apex_estimate": 16, "landed_upright": 17,
+        "hops_after_landing": 18,
+    }
+    #: the hop in place: the speed command of the shared hopping controllers
+    target_speed = 0.0
+
+    def __init__(
+        self,
+        xml_file: str = _DEFAULT_XML,
+        frame_skip: int = 8,
+        rotation_weight: float = 2.0,
+        landing_weight: float = 10.0,
+        landing_tolerance: float = 0.35,
+        hop_weight: float = 5.0,
+        healthy_reward: float = 0.005,
+        ctrl_cost_weight: float = 0.002,
+        fall_pitch: float = 0.8,
+        fall_height: float = 0.12,
+        reset_noise_scale: float = 0.01,
+        render_mode: str | None = None,
+        width: int = DEFAULT_SIZE,
+        height: int = DEFAULT_SIZE,
+        camera_name: str = "side",
+        default_camera_config: dict[str, float] | None = None,
+    ):
+        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        for name in ("rotation_weight", "landing_weight", "hop_weight", "healthy_reward",
+                     "ctrl_cost_weight", "fall_height"):
+            check_nonnegative(name, locals()[name])
+        for name in ("landing_tolerance", "fall_pitch"):
+            check_positive(name, locals()[name])
+        self._weights = {"rotation": float(rotation_weight), "landing": float(landing_weight),
+                         "hops": float(hop_weight), "alive": float(healthy_reward),
+                         "ctrl": float(ctrl_cost_weight)}
+        self._landing_tolerance = float(landing_tolerance)
+        self._fall_pitch, self._fall_height = float(fall_pitch), float(fall_height)
+        super().__init__(
+            command_range=None, xml_file=xml_file, frame_skip=frame_skip,
+            reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
+            height=height, camera_name=camera_name,
+            default_camera_config=default_camera_config,
+        )
+
+    # -- task state ----------------------------------------------------------------------
+    def _init_task(self, command: dict[str, float] | None = None) -> None:
+        super()._init_task(command)
+        p = self.physics
+        self._nominal_stance = math.pi * math.sqrt(p.sprung_mass() / p.leg_stiffness())
+        self.flip = FlipTracker(landing_tolerance=self._landing_tolerance)
+        self.flip.start(p.body_pitch(), not p.foot_in_contact())
+        self._gained = 0.0
+        self._update_flip(start=True)
+
+    def _apply_reset_noise(self) -> None:
+        super()._apply_reset_noise()
+        slide = self.model.jnt_qposadr[self.model.joint("tail_slide").id]
+        self.data.qpos[slide] = abs(self.data.qpos[slide])  # within [0, travel]
+
+    def _task_state(self) -> dict[str, Any]:
+        return {**super()._task_state(), "planar": self._planar, "flip": self.flip,
+                "gained": self._gained, "fallen": self._fallen}
+
+    def _restore_task_state(self, state: dict[str, Any]) -> None:
+        super()._restore_task_state(state)
+        self._planar = tuple(state["planar"])
+        self.flip = dataclasses.replace(state["flip"])
+        self._gained, self._fallen = state["gained"], state["fallen"]
+
+    def _update_task(self) -> None:
+        super()._update_task()
+        self._update_flip()
+
+    def _update_flip(self, start: bool = False) -> None:
+        self._planar = self.physics.planar_state()
+        _, pitch, pitch_rate, _, _ = self._planar
+        in_flight = not self._snapshot[6]
+        if not start:
+            self._gained = self.flip.update(pitch, pitch_rate, in_flight,
+                                            self.hops.apex_event)
+        self._upright_error = upright_error(pitch)
+        self._fallen = self._check_fallen()
+
+    @property
+    def stance_estimate(self) -> float:
+        """Duration of the latest stance, s (pi / omega before the first one)."""
+        stance = self.hops.stance_duration
+        return stance if stance == stance else self._nominal_stance
+
+    # -- observation, reward, termination ------------------------------------------------
+    def _get_obs(self) -> np.ndarray:
+        z, z_dot, deflection, rate, tail, tail_rate, contact, apex = self._snapshot
+        x_dot, pitch, pitch_rate, hip, hip_rate = self._planar
+        p, flip = self.physics, self.flip
+        return np.array([
+            z, x_dot, z_dot, pitch, pitch_rate, self._upright_error, hip, hip_rate,
+            deflection, rate, tail, tail_rate, p.tail_retraction(), p.tail_retraction_rate(),
+            1.0 if contact else 0.0, flip.flight_rotation, apex,
+            1.0 if flip.landing_state == UPRIGHT else 0.0,
+            float(min(flip.hops_after_landing, flip.hops_needed)),
+        ])
+
+    def is_fallen(self) -> bool:
+        """Torso on the floor or too low, or a stance more than ``fall_pitch`` from upright
+        (as of the latest step)."""
+        return self._fallen
+
+    def _check_fallen(self) -> bool:
+        return ((self._snapshot[6] and abs(self._upright_error) > self._fall_pitch)
+                or self._snapshot[0] < -self._fall_height
+                or self.physics.torso_touches_ground())
+
+    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        healthy = healthy and not self._fallen
+        w, flip = self._weights, self.flip
+        landing = (rewards.gaussian_tracking(flip.landing_error, self._landing_tolerance)
+                   if flip.landing_event else 0.0)
+        hop = (1.0 if self.hops.apex_event and flip.landing_state == UPRIGHT
+               and flip.hops_after_landing <= flip.hops_needed else 0.0)
+        return {
+            "rotation": w["rotation"] * self._gained,
+            "landing": w["landing"] * landing,
+            "hops": w["hops"] * hop,
+            "alive": w["alive"] * rewards.reward_alive(healthy),
+            "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
+        }
+
+    def _is_terminated(self) -> bool:
+        return self._fallen
+
+    def _task_info(self) -> dict[str, Any]:
+        hops, flip = self.hops, self.flip
+        return {
+            "phase": hops.phase,
+            "hop_count": hops.hop_count,
+            "apex_event": hops.apex_event,
+            "last_apex_height": hops.last_apex if hops.hop_count else 0.0,
+            "body_pitch": self._planar[1],
+            "body_pitch_rate": self._planar[2],
+            "upright_error": self._upright_error,
+            "flip_angle": flip.flight_rotation,
+            "max_flip_angle": flip.max_rotation,
+            "peak_pitch_rate": flip.peak_pitch_rate,
+            "tail_retraction": self.physics.tail_retraction(),
+            "landing_state": flip.landing_state,
+            "landing_event": flip.landing_event,
+            "landing_error": flip.landing_error,
+            "hops_after_landing": flip.hops_after_landing,
+            "success": flip.success,
+            "fallen": self._fallen,
+            "x_position": self.physics.torso_x(),
+            "time": self.data.time,
         }

@@ -148,6 +148,10 @@ class TailedHopperPhysics:
         """Tail retraction, m (0 = fully extended)."""
         return self._q(self._q_tail_slide)
 
+    def tail_retraction_rate(self) -> float:
+        """Rate of the tail retraction, m/s (positive = retracting)."""
+        return self._v(self._v_tail_slide)
+
     def tail_length(self) -> float:
         """Pivot-to-tail-mass distance l2 (shortened by the retraction), m."""
         return self.tail_length_extended() - self.tail_retraction()
@@ -220,6 +224,21 @@ class TailedHopperPhysics:
         return float(-self.model.body("foot").pos[2] - foot.pos[2] + foot.size[0])
 
     # -- derived ---------------------------------------------------------------------
+    def pitch_inertia(self) -> float:
+        """Pitch inertia of the whole robot about its centre of mass with the joints held,
+        kg m^2, in the current configuration (``hopper_envs.analytic.flip.pitch_inertia``).
+        Needs the ``rootx``, ``rootz`` and ``rooty`` joints."""
+        from hopper_envs.analytic.flip import pitch_inertia
+
+        return pitch_inertia(self.model, self.data, self._v_rooty, self._v_rootx,
+                             self._v_rootz)
+
+    def pitch_angular_momentum(self) -> float:
+        """Angular momentum of the robot about its centre of mass, pitch (+y) component,
+        N m s (MuJoCo's ``subtree_angmom`` of the torso, computed here)."""
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return float(self.data.subtree_angmom[self._torso][1])
+
     def energy_apex_estimate(self) -> float:
         """Apex height predicted from the vertical mechanical energy, m (torso height).
 

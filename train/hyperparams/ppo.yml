@@ -32,3 +32,12 @@ hopper_envs/ForwardHop-v0:
   n_steps: 2048
   policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   residual_scale: 0.2
+
+hopper_envs/FrontFlip-v0:
+  <<: *default
+  # the flip's events (thrust, flight, landing) span about 0.5 s = 250 control steps
+  n_timesteps: 1000000
+  gamma: 0.998
+  n_steps: 2048
+  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  residual_scale: 0.2
