@@ -5,7 +5,8 @@ The controller is a small state machine around the forward-hopping baseline
 (``baselines.raibert``, run at zero speed):
 
 1. ``pump``: hop in place with the tail pumping towards ``pump_height``; once an apex
-   reaches ``flip_height`` the next stance is the flip stance.
+   reaches ``flip_height`` (or after ``max_pump_hops`` hops, so that the flip cannot be
+   postponed for ever) the next stance is the flip stance.
 2. ``flip stance``: compression as in hopping; in the thrust phase the hip applies the
    constant torque ``tau*`` of eq. (82)-(83) while the pitch rate is below the take-off
    rate ``phi_dot**`` of eq. (106), corrected: ``phi_dot** = (I_flight / I_stance)
@@ -48,6 +49,7 @@ class FlipGains:
 
     pump_height: float = 0.13  # m, apex the tail pump aims at while building up
     flip_height: float = 0.10  # m, apex above standing that launches the flip
+    max_pump_hops: int = 8  # hops after which the flip is launched from whatever apex
     torque: float = 20.0  # N m, tau* of eq. (82): the hip's limit, above eq. (109)'s need
     thrust_only: bool = True  # torque in the thrust phase only (eq. 80), else all stance
     rate_margin: float = 1.1  # 1, factor on the take-off momentum I_stance phi_dot** (106)
@@ -127,7 +129,8 @@ class FlipController:
         p, hops, g = env.physics, env.hops, self.gains
         new_apex = hops.hop_count != self._hops_seen
         self._hops_seen = hops.hop_count
-        if self.state == PUMP and new_apex and hops.last_apex >= g.flip_height:
+        if self.state == PUMP and new_apex and (hops.last_apex >= g.flip_height
+                                                or hops.hop_count >= g.max_pump_hops):
             self.state = ARMED
             self.sizing = self.plan(hops.last_apex)
             self.takeoff_momentum = g.rate_margin * self.sizing.angular_momentum

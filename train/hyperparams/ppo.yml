@@ -38,6 +38,7 @@ hopper_envs/FrontFlip-v0:
   # the flip's events (thrust, flight, landing) span about 0.5 s = 250 control steps
   n_timesteps: 1000000
   gamma: 0.998
+  learning_rate: 0.0001
   n_steps: 2048
   policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   residual_scale: 0.2
