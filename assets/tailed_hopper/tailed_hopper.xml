@@ -43,7 +43,8 @@
       <default class="tail_slide">
         <!-- 0.20 m of travel: the tail mass moves from 0.30 m to 0.10 m from the pivot,
              I_flight / I_stance = 0.52 (README, "Flip sizing") -->
-        <joint type="slide" axis="1 0 0" damping="1" range="0 0.2"/>
+        <!-- a stiff end stop (4 ms): the 60 N motor would push the default one 8 mm past -->
+        <joint type="slide" axis="1 0 0" damping="1" range="0 0.2" solreflimit="0.004 1"/>
         <motor ctrlrange="-60 60"/>
       </default>
       <default class="collision">
