@@ -136,12 +136,13 @@ class FlipController:
             self.takeoff_momentum = g.rate_margin * self.sizing.angular_momentum
         if self.state == ARMED and hops.phase != FLIGHT:
             self.state = FLIP_STANCE
-            self._torque_time = 0.0
+            self._torque_time = self._thrust_time = 0.0
         if self.state == FLIP_STANCE and hops.phase == FLIGHT:
             self.state = FLIGHT_FLIP
             self.log.append({"predicted_torque": self.sizing.torque,
                              "predicted_takeoff_rate": self.sizing.takeoff_rate,
                              "applied_torque": g.torque, "torque_time": self._torque_time,
+                             "thrust_time": self._thrust_time,
                              "takeoff_rate": p.body_pitch_rate(),
                              "takeoff_momentum": p.pitch_angular_momentum()})
         if self.state == FLIGHT_FLIP and env.flip.flight_rotation >= TWO_PI - g.landing_gauge:
@@ -187,6 +188,7 @@ class FlipController:
                 # eq. (83); the hip torque acts on the leg, its reaction -tau on the body
                 hip = -g.torque if below else 0.0
                 self._torque_time += env.dt if below else 0.0
+                self._thrust_time += env.dt
                 action[self._hip] = hip / self.limits[self._hip]
                 action[self._tail] = (tail + self.hopper.tail_load(p)) / self.limits[self._tail]
             action[self._slide] = self._slide_force(p, 0.0) / self.limits[self._slide]
@@ -209,3 +211,4 @@ class FlipController:
         g = self.gains
         return -g.k_slide_p * (p.tail_retraction() - target) - g.k_slide_d * \
             p.tail_retraction_rate()
+

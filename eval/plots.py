@@ -112,21 +112,30 @@ def forward_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
 
 
 def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
-              seconds: float = 1.6) -> Path | None:
-    """Re-run the first policy's middle episode with rendering; tile ``frames`` frames
-    from its last ``seconds`` (needs headless rendering: MUJOCO_GL=egl)."""
+              seconds: float = 1.6, span=None, episode=None) -> Path | None:
+    """Re-run an episode of the first policy with rendering (its middle one, or
+    ``episode(episodes)``); tile ``frames`` frames from its last ``seconds``, or from the
+    step range ``span(episode) -> (first, last)`` (needs headless rendering:
+    MUJOCO_GL=egl)."""
     from eval.rollout import run_episode
 
     name, episodes = next(iter(results.items()))
     policy = getattr(episodes[0], "policy", None)
     if policy is None:
         return None
-    ep = episodes[len(episodes) // 2]
+    ep = episodes[len(episodes) // 2] if episode is None else episode(episodes)
+    if ep is None:
+        return None
     env = policy.make_env(render_mode="rgb_array", width=320, height=240)
     images = []
     total = len(ep.steps)
-    start = max(0, total - int(round(seconds / env.unwrapped.dt)))
-    marks = set(np.linspace(start, total - 1, frames).astype(int).tolist())
+    if span is None:
+        start, stop = max(0, total - int(round(seconds / env.unwrapped.dt))), total - 1
+        caption = f"last {seconds:g} s"
+    else:
+        start, stop = span(ep)
+        caption = f"t = {ep.steps[start]['time']:.2f}-{ep.steps[stop]['time']:.2f} s"
+    marks = set(np.linspace(start, stop, frames).astype(int).tolist())
     counter = {"n": 0}
 
     def on_step(e, o, info):
@@ -143,7 +152,7 @@ def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
     for ax, image in zip(np.atleast_1d(axes), images):
         ax.imshow(image)
         ax.axis("off")
-    fig.suptitle(f"{name}: command {ep.options}, last {seconds:g} s", fontsize=8)
+    fig.suptitle(f"{name}: seed {ep.seed}, command {ep.options}, {caption}", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -183,4 +192,88 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
     return out_path
 
 
-PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop, "hopper_envs/ForwardHop-v0": forward_hop}
+def _flip_flight(ep) -> tuple[int, int] | None:
+    """(first, last) step index of the flight with the episode's largest rotation."""
+    angles = np.array([s["flip_angle"] for s in ep.steps])
+    flight = np.array([s["phase"] == "flight" for s in ep.steps])
+    peak = int(np.argmax(angles))
+    if not flight[peak] or angles[peak] < 1.0:
+        return None
+    first = peak
+    while first > 0 and flight[first - 1]:
+        first -= 1
+    return first, peak
+
+
+def front_flip(results: dict[str, list], out_dir: Path, env) -> list[Path]:
+    """Body pitch through the flip flight (the document's fig. 16) with the tail
+    retraction; apex height per hop; a filmstrip of the first policy's flip."""
+    from hopper_envs.envs.flip_tracker import TWO_PI
+
+    plt = _pyplot()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    fig, axes = plt.subplots(2, len(results), figsize=(5.5 * len(results), 6.5),
+                             squeeze=False, sharex=True)
+    for col, (name, episodes) in enumerate(results.items()):
+        ax, ax_r = axes[0, col], axes[1, col]
+        for ep in episodes:
+            flight = _flip_flight(ep)
+            if flight is None:
+                continue
+            first, last = flight
+            lo, hi = max(0, first - 40), min(len(ep.steps), last + 60)
+            t0 = ep.steps[first]["time"]
+            t = np.array([s["time"] for s in ep.steps[lo:hi]]) - t0
+            pitch = np.array([s["body_pitch"] for s in ep.steps[lo:hi]])
+            pitch -= ep.steps[first]["body_pitch"]
+            color = "tab:green" if any(s["success"] for s in ep.steps) else "tab:red"
+            ax.plot(t, np.degrees(pitch), color=color, lw=0.8)
+            ax_r.plot(t, [1e3 * s["tail_retraction"] for s in ep.steps[lo:hi]],
+                      color=color, lw=0.8)
+        ax.axhline(360, color="k", lw=0.6, ls="--")
+        ax.axhline(np.degrees(TWO_PI - 0.35), color="k", lw=0.6, ls=":")
+        ax.axvline(0, color="k", lw=0.6)
+        ax.set(title=f"{name}: pitch from take-off (green: success)",
+               ylabel="pitch change (deg)")
+        ax_r.set(title="tail retraction", xlabel="time from the flip take-off (s)",
+                 ylabel="mm")
+    fig.tight_layout()
+    path = out_dir / "pitch_through_flip.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+    fig, axes = plt.subplots(1, len(results), figsize=(5.5 * len(results), 3.8),
+                             squeeze=False, sharey=True)
+    for ax, (name, episodes) in zip(axes[0], results.items()):
+        cmap = plt.get_cmap("viridis")
+        for i, ep in enumerate(episodes):
+            apex = [(s["time"], s["last_apex_height"]) for s in ep.steps if s["apex_event"]]
+            if apex:
+                t, h = zip(*apex)
+                ax.plot(t, h, ".-", color=cmap(i / max(1, len(episodes) - 1)), lw=0.6, ms=3)
+        ax.set(title=f"{name}: apex per hop", xlabel="time (s)",
+               ylabel="apex above standing (m)")
+    fig.tight_layout()
+    path = out_dir / "hop_height_per_hop.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+    def flipped(episodes):
+        return next((e for e in episodes if _flip_flight(e) is not None), None)
+
+    def span(ep):
+        first, last = _flip_flight(ep)
+        return max(0, first - 10), min(len(ep.steps) - 1, last + 10)
+
+    strip = filmstrip(results, out_dir / "filmstrip.png", frames=9, span=span,
+                      episode=flipped)
+    if strip is not None:
+        written.append(strip)
+    return written
+
+
+PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop, "hopper_envs/ForwardHop-v0": forward_hop,
+         "hopper_envs/FrontFlip-v0": front_flip}

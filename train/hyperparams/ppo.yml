@@ -35,10 +35,16 @@ hopper_envs/ForwardHop-v0:
 
 hopper_envs/FrontFlip-v0:
   <<: *default
-  # the flip's events (thrust, flight, landing) span about 0.5 s = 250 control steps
+  # The flip's events (thrust, flight, landing) span about 0.5 s = 250 control steps:
+  # discount 0.998 and GAE lambda 0.99 credit the flip stance with the landing 0.3 s later.
+  # With lambda 0.95, learning rate 3e-4 and residual scale 0.2 the residual drifted away
+  # from landing within 250k steps (flat training return, falling evaluation).
   n_timesteps: 1000000
   gamma: 0.998
+  gae_lambda: 0.99
   learning_rate: 0.0001
-  n_steps: 2048
-  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
-  residual_scale: 0.2
+  n_steps: 4096
+  batch_size: 512
+  n_epochs: 5
+  policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  residual_scale: 0.1
