@@ -54,7 +54,7 @@ class FlipGains:
     thrust_only: bool = True  # torque in the thrust phase only (eq. 80), else all stance
     rate_margin: float = 1.1  # 1, factor on the take-off momentum I_stance phi_dot** (106)
     armed_flight: bool = True  # the flight before the flip stance sets up the touchdown
-    flip_touchdown_angle: float = 0.45  # rad, world leg angle at the flip touchdown (+: foot behind)
+    flip_touchdown_angle: float = 0.45  # rad, world leg angle at the flip touchdown, + behind
     tail_hold: float = 0.5  # rad, tail angle held relative to the body for the flip stance
     k_tail_p: float = 40.0  # N m/rad, tail hold PD
     k_tail_d: float = 1.0  # N m s/rad

@@ -20,7 +20,8 @@ def main(argv=None) -> int:
 
     import hopper_envs  # noqa: F401
 
-    parser = argparse.ArgumentParser(prog="python -m baselines.flip_sizing", description=main.__doc__)
+    parser = argparse.ArgumentParser(prog="python -m baselines.flip_sizing",
+                                     description=main.__doc__)
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=20_000, help="first seed (not eval's)")
     args = parser.parse_args(argv)
@@ -62,7 +63,8 @@ def main(argv=None) -> int:
         needed = impulse / thrust  # the constant torque over the measured thrust phase
         print(f"  take-off momentum {momentum.mean():.3f} ± {momentum.std():.3f} N m s "
               f"(target {g.rate_margin:.2f} x {s.angular_momentum:.3f})")
-        print(f"  thrust phase {thrust.mean() * 1e3:.1f} ms (eq.: {controller.thrust_time * 1e3:.1f})")
+        print(f"  thrust phase {thrust.mean() * 1e3:.1f} ms "
+              f"(pi / (2 omega): {controller.thrust_time * 1e3:.1f})")
         print(f"  hip torque needed (applied impulse / thrust time) {needed.mean():.1f} ± "
               f"{needed.std():.1f} N m against eq. (109)'s {predicted.mean():.1f} N m: "
               f"x{needed.mean() / predicted.mean():.2f}")
