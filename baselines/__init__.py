@@ -7,11 +7,14 @@ baseline controller for an environment id.
 from __future__ import annotations
 
 from baselines.energy_pumping import EnergyPumpingController, EnergyPumpingGains
+from baselines.hzd.controller import HZDController, HZDGains
 from baselines.raibert import RaibertController, RaibertGains
 
 _BASELINES = {
     "hopper_envs/VerticalHop-v0": EnergyPumpingController,
     "hopper_envs/ForwardHop-v0": RaibertController,
+    "hopper_envs/BipedWalkHZD-v0": HZDController,
+    "hopper_envs/BipedWalkHZDPerturbed-v0": HZDController,
 }
 
 
@@ -25,5 +28,5 @@ def make_baseline(env_id: str, env):
     return factory(env)
 
 
-__all__ = ["EnergyPumpingController", "EnergyPumpingGains", "RaibertController",
-           "RaibertGains", "make_baseline"]
+__all__ = ["EnergyPumpingController", "EnergyPumpingGains", "HZDController", "HZDGains",
+           "RaibertController", "RaibertGains", "make_baseline"]

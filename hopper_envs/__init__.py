@@ -15,6 +15,9 @@ __version__ = "0.1.0"
 _ENVS = {
     "hopper_envs/VerticalHop-v0": ("hopper_envs.envs.tailed_hopper:VerticalHopEnv", 5000),
     "hopper_envs/ForwardHop-v0": ("hopper_envs.envs.tailed_hopper:ForwardHopEnv", 5000),
+    "hopper_envs/BipedWalkHZD-v0": ("hopper_envs.envs.biped:BipedWalkHZDEnv", 5000),
+    "hopper_envs/BipedWalkHZDPerturbed-v0": (
+        "hopper_envs.envs.biped:BipedWalkHZDPerturbedEnv", 5000),
 }
 
 #: every environment id of the suite, in registration order

@@ -268,6 +268,48 @@ class HopperEnvBase(MujocoEnv):
         raise NotImplementedError
 
 
+class ScalarCommandMixin:
+    """One scalar task command ``command_name`` drawn uniformly from ``command_range`` at
+    reset, or fixed with ``reset(options={command_name: value})``. The task class sets
+    ``self._command_range`` before ``HopperEnvBase.__init__``."""
+
+    #: name of the scalar task command, its ``reset(options=...)`` key and obs entry
+    command_name: str = ""
+    _command_range: tuple[float, float]
+
+    # -- commands ------------------------------------------------------------------------
+    @property
+    def command_range(self) -> tuple[float, float]:
+        """(low, high) of the task command ``command_name``."""
+        return self._command_range
+
+    def command_options(self, fraction: float) -> dict[str, float]:
+        """``reset`` options that fix the command at ``fraction`` (0..1) of its range."""
+        low, high = self._command_range
+        return {self.command_name: low + float(fraction) * (high - low)}
+
+    def _sample_command(self) -> dict[str, float]:
+        low, high = self._command_range
+        return {self.command_name: float(self.np_random.uniform(low, high))}
+
+    def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
+        options = {} if options is None else options
+        unknown = set(options) - {self.command_name}
+        if unknown:
+            raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
+                             f"accepted: {[self.command_name]}")
+        if self.command_name not in options:
+            return None
+        value = options[self.command_name]
+        low, high = self._command_range
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+                or not math.isfinite(value) or not low <= value <= high:
+            raise ValueError(
+                f"reset options: {self.command_name}={value!r} must be a number in "
+                f"[{low}, {high}] (the env's {self.command_name}_range)")
+        return {self.command_name: float(value)}
+
+
 def check_nonnegative(name: str, value: float) -> None:
     """Validate a finite, non-negative number argument; raise ``ValueError`` naming it."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \

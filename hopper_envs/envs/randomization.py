@@ -98,3 +98,66 @@ class DynamicsRandomizer:
             "dr_tail_mass": float(n["mass"][self._tail] * draw["tail_mass_scale"]),
             "dr_friction": draw["friction"],
         }
+
+
+class LinkMassFrictionRandomizer:
+    """Per-episode draws of independent mass factors for named links (mass and inertia
+    scaled together) and of the contact friction, always around the nominal model.
+
+    Args:
+        model: the model to modify in place (its nominal values are remembered here).
+        links: names of the bodies whose masses are drawn.
+        contact_geoms: names of the geoms whose sliding friction is drawn (one value).
+        mass_scale: ``(low, high)`` of each link's factor; ``(1, 1)`` disables.
+        friction: ``(low, high)`` of the friction coefficient, or None to keep the model's.
+    """
+
+    def __init__(self, model: mujoco.MjModel, links: tuple[str, ...],
+                 contact_geoms: tuple[str, ...], mass_scale: tuple[float, float],
+                 friction: tuple[float, float] | None):
+        self.model, self.links = model, tuple(links)
+        self.mass_scale, self.friction = mass_scale, friction
+        self._bodies = [model.body(n).id for n in self.links]
+        self._geoms = [model.geom(n).id for n in contact_geoms]
+        self.nominal = {"mass": model.body_mass.copy(), "inertia": model.body_inertia.copy(),
+                        "friction": model.geom_friction.copy()}
+
+    @property
+    def enabled(self) -> bool:
+        return self.friction is not None or self.mass_scale != (1.0, 1.0)
+
+    def draw_nominal(self) -> dict[str, float]:
+        """The draw that leaves the model nominal."""
+        out = {f"{n}_mass_scale": 1.0 for n in self.links}
+        out["friction"] = float(self.nominal["friction"][self._geoms[0], 0])
+        return out
+
+    def draw(self, rng: np.random.Generator) -> dict[str, float]:
+        """One episode's draw: a factor per link, then the friction coefficient."""
+        out = {f"{n}_mass_scale": float(rng.uniform(*self.mass_scale)) for n in self.links}
+        out["friction"] = float(rng.uniform(*self.friction)) if self.friction is not None \
+            else float(self.nominal["friction"][self._geoms[0], 0])
+        return out
+
+    def apply(self, data: mujoco.MjData, draw: dict[str, float]) -> None:
+        """Set the model to nominal x ``draw`` and recompute MuJoCo's derived constants."""
+        m, n = self.model, self.nominal
+        m.body_mass[:] = n["mass"]
+        m.body_inertia[:] = n["inertia"]
+        for name, body in zip(self.links, self._bodies):
+            m.body_mass[body] *= draw[f"{name}_mass_scale"]
+            m.body_inertia[body] *= draw[f"{name}_mass_scale"]
+        m.geom_friction[:] = n["friction"]
+        m.geom_friction[self._geoms, 0] = draw["friction"]
+        # mj_setConst evaluates the model at qpos0 and leaves data there: keep the state
+        qpos, qvel = data.qpos.copy(), data.qvel.copy()
+        mujoco.mj_setConst(m, data)
+        data.qpos[:], data.qvel[:] = qpos, qvel
+
+    def info(self, draw: dict[str, float]) -> dict[str, float]:
+        """The drawn physical values, for ``info``: ``dr_<link>_mass`` (kg), ``dr_friction``."""
+        out = {f"dr_{name}_mass": float(self.nominal["mass"][body]
+                                        * draw[f"{name}_mass_scale"])
+               for name, body in zip(self.links, self._bodies)}
+        out["dr_friction"] = draw["friction"]
+        return out

@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from hopper_envs import rewards
-from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, check_nonnegative,
-                                   check_positive, check_range)
+from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ScalarCommandMixin,
+                                   check_nonnegative, check_positive, check_range)
 from hopper_envs.envs.hop_tracker import HopTracker
 from hopper_envs.envs.randomization import DynamicsRandomizer, DynamicsRanges
 from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
@@ -23,11 +23,8 @@ from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
 _DEFAULT_XML = "tailed_hopper/scene.xml"
 
 
-class TailedHopperEnv(HopperEnvBase):
+class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
     """Shared base of the tailed-hopper tasks; not registered by itself."""
-
-    #: name of the scalar task command, its ``reset(options=...)`` key and obs entry
-    command_name: str = ""
 
     def __init__(self, command_range: tuple[float, float], **kwargs):
         self._command_range = command_range
@@ -63,39 +60,6 @@ class TailedHopperEnv(HopperEnvBase):
         self._snapshot = (z, z_dot, deflection, rate, tail, tail_rate, contact,
                           p.energy_apex(z, z_dot, deflection, contact)
                           - self.hops.standing_height)
-
-    # -- commands ------------------------------------------------------------------------
-    @property
-    def command_range(self) -> tuple[float, float]:
-        """(low, high) of the task command ``command_name``."""
-        return self._command_range
-
-    def command_options(self, fraction: float) -> dict[str, float]:
-        """``reset`` options that fix the command at ``fraction`` (0..1) of its range."""
-        low, high = self._command_range
-        return {self.command_name: low + float(fraction) * (high - low)}
-
-    def _sample_command(self) -> dict[str, float]:
-        low, high = self._command_range
-        return {self.command_name: float(self.np_random.uniform(low, high))}
-
-    def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
-        options = {} if options is None else options
-        unknown = set(options) - {self.command_name}
-        if unknown:
-            raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
-                             f"accepted: {[self.command_name]}")
-        if self.command_name not in options:
-            return None
-        value = options[self.command_name]
-        low, high = self._command_range
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
-                or not math.isfinite(value) or not low <= value <= high:
-            raise ValueError(
-                f"reset options: {self.command_name}={value!r} must be a number in "
-                f"[{low}, {high}] (the env's {self.command_name}_range)")
-        return {self.command_name: float(value)}
-
 
 class VerticalHopEnv(TailedHopperEnv):
     r"""

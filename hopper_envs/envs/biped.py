@@ -1,0 +1,342 @@
+"""Walking tasks of the RABBIT 5-link biped (``assets/rabbit``)."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from hopper_envs import rewards
+from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ScalarCommandMixin,
+                                   check_nonnegative, check_positive, check_range)
+from hopper_envs.envs.pushes import PushSchedule
+from hopper_envs.envs.randomization import LinkMassFrictionRandomizer
+from hopper_envs.physics.rabbit import RabbitPhysics
+
+_DEFAULT_XML = "rabbit/scene.xml"
+_LINKS = ("torso", "femur1", "tibia1", "femur2", "tibia2")
+#: theta+ and theta- (rad) of the 0.8 m/s designed gait (baselines/hzd/gaits/walk_0.80.json):
+#: the stance leg's absolute angle just after and just before an impact
+NOMINAL_PHASE_RANGE = (-0.288370, 0.360120)
+
+
+class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
+    r"""
+    ## Description
+
+    RABBIT (``assets/rabbit``): a planar 5-link biped with point feet, a torso, two femurs
+    and two tibias, free in the sagittal plane (hip x, z and torso pitch), with actuated
+    hips and knees (150 N m, gear-reflected armature 0.83 kg m^2). The task is to walk
+    forward at a commanded speed with the torso upright. The baseline
+    (``baselines.hzd.HZDController``) enforces virtual constraints designed offline by a
+    periodic-orbit optimisation (hybrid zero dynamics).
+
+    ## Action Space
+
+    ``Box(-1, 1, (4,), float32)``: torques of ``hip1``, ``knee1``, ``hip2``, ``knee2``, each
+    scaled to [-150, 150] N m; finite values outside [-1, 1] are clipped.
+
+    ## Observation Space
+
+    ``Box(-1e10, 1e10, (17,), float64)``; indices by name in ``observation_structure``.
+
+    | Num | Observation                                                   | Unit  |
+    |-----|---------------------------------------------------------------|-------|
+    | 0-3 | joint angles hip1, knee1, hip2, knee2 (hips to the torso, knees to the femur) | rad |
+    | 4-7 | joint rates                                                   | rad/s |
+    | 8   | torso pitch (0 upright, positive leaning forward)             | rad   |
+    | 9   | torso pitch rate                                              | rad/s |
+    | 10  | hip height above the floor                                    | m     |
+    | 11  | hip forward velocity                                          | m/s   |
+    | 12  | hip vertical velocity                                         | m/s   |
+    | 13  | stance-leg flag: 0 leg 1, 1 leg 2                             | 0/1   |
+    | 14  | normalised phase ``s = (theta - theta+) / (theta- - theta+)``, ``theta = pitch + hip_s + knee_s / 2`` the stance leg's absolute angle, ``(theta+, theta-) = phase_range`` | 1 |
+    | 15  | hip forward velocity, filtered over ``speed_filter_time``     | m/s   |
+    | 16  | commanded forward speed                                       | m/s   |
+
+    ## Rewards
+
+    Additive and weighted; ``reward == sum(info["reward_<term>"])``:
+
+    - ``reward_speed``: ``speed_weight * exp(-((v - v*) / speed_tolerance)^2)``, ``v`` the
+      filtered hip velocity (obs 15), ``v*`` the command.
+    - ``reward_upright``: ``upright_weight * exp(-(pitch / pitch_tolerance)^2)``.
+    - ``reward_torque``: ``-torque_cost_weight * sum(action^2)`` on the clipped action.
+    - ``reward_alive``: ``healthy_reward`` per step, 0 on the step that ends the episode.
+
+    ## Starting State
+
+    Keyframe ``walk``: the post-impact state of the designed 0.8 m/s gait's Poincaré fixed
+    point (leg 1 in stance), plus uniform noise of ``reset_noise_scale`` on every qpos and
+    qvel entry. The command is drawn uniformly from ``target_speed_range`` or set with
+    ``reset(options={"target_speed": v})``. With domain randomisation on, each link's mass
+    (and inertia) and the foot-floor friction are drawn around the nominal model at every
+    reset, never compounding (``info["dr_*"]``).
+
+    ## Stance leg
+
+    The stance leg switches when the swing foot touches the floor (its touch sensor) with
+    the phase past 0.5; ``info["step_count"]`` counts the switches.
+
+    ## Episode End
+
+    - Termination (``is_fallen``): hip height below ``fall_height``, ``|pitch| >
+      fall_pitch``, or a knee within 0.05 m of the floor; or a physics fault
+      (``info["physics_error"]``).
+    - Truncation: 20 s (5000 steps) through ``max_episode_steps`` in the registration.
+
+    ## Info
+
+    ``reward_<term>``; ``stance_leg``, ``step_count``, ``phase``, ``x_position`` (hip, m),
+    ``forward_speed`` and ``forward_speed_filtered`` (m/s), ``torso_pitch`` (rad),
+    ``hip_height`` (m), ``joint_power`` (sum of |torque x rate|, W), ``total_mass`` (kg),
+    ``target_speed``, ``fallen``, ``time`` (s), ``push_force`` (N, the horizontal force on
+    the torso during the coming step), ``push_count``, ``dr_<link>_mass`` (kg),
+    ``dr_friction``, ``physics_error``.
+
+    ## Arguments
+
+    | Parameter              | Type  | Default        | Description |
+    |------------------------|-------|----------------|-------------|
+    | ``xml_file``           | str   | ``"rabbit/scene.xml"`` | model |
+    | ``frame_skip``         | int   | 4              | physics steps (1 ms) per control step: 250 Hz |
+    | ``target_speed_range`` | pair  | (0.6, 1.0)     | commanded speed, m/s (the designed gaits span 0.6-1.0) |
+    | ``speed_weight``       | float | 1.0            | weight of ``reward_speed`` |
+    | ``speed_tolerance``    | float | 0.1            | width of the speed reward, m/s |
+    | ``speed_filter_time``  | float | 0.5            | time constant of the speed filter, s |
+    | ``upright_weight``     | float | 0.25           | weight of ``reward_upright`` |
+    | ``pitch_tolerance``    | float | 0.5            | width of the upright reward, rad |
+    | ``torque_cost_weight`` | float | 0.01           | weight of the torque cost |
+    | ``healthy_reward``     | float | 1.0            | per-step alive reward |
+    | ``fall_height``        | float | 0.55           | hip height below which the robot has fallen, m |
+    | ``fall_pitch``         | float | 1.0            | torso pitch beyond which it has fallen, rad |
+    | ``phase_range``        | pair  | (-0.288, 0.360)| (theta+, theta-) of the phase observation, rad |
+    | ``push_force_range``   | pair  | (0, 0)         | magnitude of the random horizontal pushes on the torso, N |
+    | ``push_duration``      | float | 0.1            | duration of a push, s |
+    | ``push_interval_range``| pair  | (2, 4)         | time between push starts, s |
+    | ``link_mass_scale_range`` | pair | (1, 1)       | factor on each link's mass, drawn per link and episode |
+    | ``friction_range``     | pair or None | None    | foot-floor friction coefficient drawn per episode |
+    | ``reset_noise_scale``  | float | 0.005          | half-width of the reset noise |
+    | ``render_mode``, ``width``, ``height``, ``camera_name`` | | | as in the other envs (``side`` tracks the robot) |
+
+    ## Version History
+
+    - v0: initial version (hopper_envs 0.1.0).
+    """
+
+    start_keyframe = "walk"
+    command_name = "target_speed"
+    reward_term_names = ("speed", "upright", "torque", "alive")
+    observation_structure = {
+        "hip1": 0, "knee1": 1, "hip2": 2, "knee2": 3, "hip1_rate": 4, "knee1_rate": 5,
+        "hip2_rate": 6, "knee2_rate": 7, "torso_pitch": 8, "torso_pitch_rate": 9,
+        "hip_height": 10, "hip_x_velocity": 11, "hip_z_velocity": 12, "stance_leg": 13,
+        "phase": 14, "forward_velocity_filtered": 15, "target_speed": 16,
+    }
+
+    def __init__(
+        self,
+        xml_file: str = _DEFAULT_XML,
+        frame_skip: int = 4,
+        target_speed_range: tuple[float, float] = (0.6, 1.0),
+        speed_weight: float = 1.0,
+        speed_tolerance: float = 0.1,
+        speed_filter_time: float = 0.5,
+        upright_weight: float = 0.25,
+        pitch_tolerance: float = 0.5,
+        torque_cost_weight: float = 0.01,
+        healthy_reward: float = 1.0,
+        fall_height: float = 0.55,
+        fall_pitch: float = 1.0,
+        phase_range: tuple[float, float] = NOMINAL_PHASE_RANGE,
+        push_force_range: tuple[float, float] = (0.0, 0.0),
+        push_duration: float = 0.1,
+        push_interval_range: tuple[float, float] = (2.0, 4.0),
+        link_mass_scale_range: tuple[float, float] = (1.0, 1.0),
+        friction_range: tuple[float, float] | None = None,
+        reset_noise_scale: float = 0.005,
+        render_mode: str | None = None,
+        width: int = DEFAULT_SIZE,
+        height: int = DEFAULT_SIZE,
+        camera_name: str = "side",
+        default_camera_config: dict[str, float] | None = None,
+    ):
+        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        self._command_range = check_range("target_speed_range", target_speed_range, 0.0)
+        for name in ("speed_weight", "upright_weight", "torque_cost_weight", "healthy_reward",
+                     "fall_height"):
+            check_nonnegative(name, locals()[name])
+        for name in ("speed_tolerance", "speed_filter_time", "pitch_tolerance", "fall_pitch",
+                     "push_duration"):
+            check_positive(name, locals()[name])
+        self._weights = {"speed": float(speed_weight), "upright": float(upright_weight),
+                         "torque": float(torque_cost_weight), "alive": float(healthy_reward)}
+        self._speed_tolerance = float(speed_tolerance)
+        self._speed_filter_time = float(speed_filter_time)
+        self._pitch_tolerance = float(pitch_tolerance)
+        self._fall_height, self._fall_pitch = float(fall_height), float(fall_pitch)
+        theta_plus, theta_minus = check_range("phase_range", phase_range)
+        if theta_minus <= theta_plus:
+            raise ValueError(f"phase_range must have theta+ < theta-, got {phase_range!r}")
+        self._phase_range = (theta_plus, theta_minus)
+        self._pushes = PushSchedule(
+            check_range("push_force_range", push_force_range, 0.0), float(push_duration),
+            check_range("push_interval_range", push_interval_range, 1e-3))
+        self._mass_scale = check_range("link_mass_scale_range", link_mass_scale_range, 1e-6)
+        self._friction = None if friction_range is None else check_range(
+            "friction_range", friction_range, 1e-6)
+        super().__init__(
+            xml_file=xml_file, frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
+            render_mode=render_mode, width=width, height=height, camera_name=camera_name,
+            default_camera_config=default_camera_config,
+        )
+
+    @property
+    def target_speed(self) -> float:
+        """Commanded forward speed, m/s."""
+        return self.command["target_speed"]
+
+    @property
+    def stance_leg(self) -> int:
+        """The stance leg: 0 (leg 1) or 1 (leg 2)."""
+        return self._stance
+
+    # -- task state ----------------------------------------------------------------------
+    def _init_task(self, command: dict[str, float] | None = None) -> None:
+        if not hasattr(self, "physics"):
+            self.physics = RabbitPhysics(self.model, self.data)
+            self._randomizer = LinkMassFrictionRandomizer(
+                self.model, _LINKS, ("foot1", "foot2", "floor"), self._mass_scale,
+                self._friction)
+            self._dr_draw = self._randomizer.draw_nominal()
+            self._dr_info = self._randomizer.info(self._dr_draw)
+            self._speed_blend = min(1.0, self.dt / self._speed_filter_time)
+            self._knee_bodies = [self.model.body(n).id for n in ("tibia1", "tibia2")]
+        if command is None:
+            command = {self.command_name: float(np.mean(self._command_range))}
+        self.command = dict(command)
+        self._stance = 0
+        self._step_count = 0
+        self._speed_average = self.physics.hip_velocity()[0]
+        self.data.xfrc_applied[:] = 0.0
+        self._pushes.reset(self.np_random, self.data.time)
+        self._total_mass = self.physics.total_mass()
+        self._refresh()
+
+    def _randomize_dynamics(self) -> None:
+        if self._randomizer.enabled:
+            self._dr_draw = self._randomizer.draw(self.np_random)
+            self._randomizer.apply(self.data, self._dr_draw)
+            self._dr_info = self._randomizer.info(self._dr_draw)
+
+    def _task_state(self) -> dict[str, Any]:
+        return {"command": self.command, "stance": self._stance, "steps": self._step_count,
+                "speed_average": self._speed_average, "pushes": self._pushes,
+                "dr_draw": self._dr_draw, "obs": self._obs, "last_action": self._last_action,
+                "xfrc": self.data.xfrc_applied.copy()}
+
+    def _restore_task_state(self, state: dict[str, Any]) -> None:
+        self.command = dict(state["command"])
+        self._stance, self._step_count = state["stance"], state["steps"]
+        self._speed_average = state["speed_average"]
+        self._pushes = dataclasses.replace(state["pushes"])
+        self._dr_draw = dict(state["dr_draw"])
+        if self._randomizer.enabled:
+            self._randomizer.apply(self.data, self._dr_draw)
+        self._dr_info = self._randomizer.info(self._dr_draw)
+        self._total_mass = self.physics.total_mass()
+        self.data.xfrc_applied[:] = state["xfrc"]
+        self._refresh()
+        self._obs = state["obs"].copy()
+        self._last_action = tuple(state["last_action"])
+
+    def _update_task(self) -> None:
+        p = self.physics
+        swing = 1 - self._stance
+        if p.foot_touch(swing) and self._phase_of(self._stance) > 0.5:
+            self._stance = swing
+            self._step_count += 1
+        self._speed_average += self._speed_blend * (p.hip_velocity()[0] - self._speed_average)
+        self._pushes.update(self.np_random, self.data.time, self.data, p.torso_body)
+        self._refresh()
+
+    def _phase_of(self, stance: int) -> float:
+        angles = self.physics.joint_angles()
+        theta = self.physics.torso_pitch() + angles[2 * stance] + 0.5 * angles[2 * stance + 1]
+        low, high = self._phase_range
+        return (theta - low) / (high - low)
+
+    def _refresh(self) -> None:
+        """Per-step quantities shared by the observation, reward, termination and info."""
+        p = self.physics
+        self._phase = self._phase_of(self._stance)
+        self._pitch = p.torso_pitch()
+        self._hip_height = p.hip_height()
+        knees_low = min(self.data.xpos[b, 2] for b in self._knee_bodies) < 0.05
+        self._fallen = (self._hip_height < self._fall_height
+                        or abs(self._pitch) > self._fall_pitch or knees_low)
+
+    # -- observation, reward, termination ------------------------------------------------
+    def _get_obs(self) -> np.ndarray:
+        p = self.physics
+        vx, vz = p.hip_velocity()
+        return np.array([*p.joint_angles(), *p.joint_rates(), self._pitch,
+                         p.torso_pitch_rate(), self._hip_height, vx, vz, float(self._stance),
+                         self._phase, self._speed_average, self.command["target_speed"]])
+
+    def is_fallen(self) -> bool:
+        """Hip below ``fall_height``, torso pitch beyond ``fall_pitch`` or a knee at the
+        floor (as of the latest step)."""
+        return self._fallen
+
+    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        healthy = healthy and not self._fallen
+        w = self._weights
+        error = self._speed_average - self.command["target_speed"]
+        return {
+            "speed": w["speed"] * rewards.gaussian_tracking(error, self._speed_tolerance),
+            "upright": w["upright"] * rewards.gaussian_tracking(self._pitch,
+                                                                self._pitch_tolerance),
+            "torque": -w["torque"] * rewards.cost_ctrl(action),
+            "alive": w["alive"] * rewards.reward_alive(healthy),
+        }
+
+    def _is_terminated(self) -> bool:
+        return self._fallen
+
+    def _task_info(self) -> dict[str, Any]:
+        p = self.physics
+        return {
+            "stance_leg": self._stance,
+            "step_count": self._step_count,
+            "phase": self._phase,
+            "x_position": p.hip_x(),
+            "forward_speed": p.hip_velocity()[0],
+            "forward_speed_filtered": self._speed_average,
+            "torso_pitch": self._pitch,
+            "hip_height": self._hip_height,
+            "joint_power": p.joint_power(),
+            "total_mass": self._total_mass,
+            "target_speed": self.command["target_speed"],
+            "fallen": self._fallen,
+            "time": self.data.time,
+            "push_force": self._pushes.force,
+            "push_count": self._pushes.count,
+            **self._dr_info,
+        }
+
+
+class BipedWalkHZDPerturbedEnv(BipedWalkHZDEnv):
+    """``BipedWalkHZD-v0`` with random pushes and dynamics randomisation on by default:
+    pushes of 100-250 N (either way) for 0.1 s every 1.5-3 s on the torso, each link's mass x0.85-1.15,
+    friction 0.5-1.0. Same arguments (any can be overridden)."""
+
+    def __init__(self, push_force_range: tuple[float, float] = (100.0, 250.0),
+                 push_interval_range: tuple[float, float] = (1.5, 3.0),
+                 link_mass_scale_range: tuple[float, float] = (0.85, 1.15),
+                 friction_range: tuple[float, float] | None = (0.5, 1.0), **kwargs):
+        super().__init__(push_force_range=push_force_range,
+                         push_interval_range=push_interval_range,
+                         link_mass_scale_range=link_mass_scale_range,
+                         friction_range=friction_range, **kwargs)

@@ -1,0 +1,84 @@
+"""Named accessors for the RABBIT biped (``assets/rabbit``).
+
+Every method returns one physical quantity in SI units; the qpos/qvel indices are looked
+up once from the joint names.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+#: the robot's joints in qpos order
+JOINTS = ("rootx", "rootz", "rooty", "hip1", "knee1", "hip2", "knee2")
+#: the actuated joints, in action order
+ACTUATED = ("hip1", "knee1", "hip2", "knee2")
+
+
+class RabbitPhysics:
+    """Read-only view of a RABBIT ``MjModel``/``MjData`` pair."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
+        self.model, self.data = model, data
+        self._qpos_view, self._qvel_view = data.qpos, data.qvel
+        adr = {n: int(model.jnt_qposadr[model.joint(n).id]) for n in JOINTS}
+        dof = {n: int(model.jnt_dofadr[model.joint(n).id]) for n in JOINTS}
+        self._qx, self._qz, self._qpitch = adr["rootx"], adr["rootz"], adr["rooty"]
+        self._vx, self._vz, self._vpitch = dof["rootx"], dof["rootz"], dof["rooty"]
+        self._q_joints = [adr[n] for n in ACTUATED]
+        self._v_joints = [dof[n] for n in ACTUATED]
+        self._sensordata = data.sensordata
+        self._touch = [int(model.sensor_adr[model.sensor(f"foot{i}_touch").id])
+                       for i in (1, 2)]
+        self._foot_sites = [model.site(f"foot{i}").id for i in (1, 2)]
+        self._foot_radius = float(model.geom_size[model.geom("foot1").id, 0])
+        self.torso_body = model.body("torso").id
+        self.actuator_names = tuple(model.actuator(i).name for i in range(model.nu))
+
+    # -- base ----------------------------------------------------------------------------
+    def hip_x(self) -> float:
+        """Hip (torso origin) forward position, m."""
+        return float(self._qpos_view[self._qx])
+
+    def hip_height(self) -> float:
+        """Hip height above the floor, m."""
+        return float(self._qpos_view[self._qz])
+
+    def hip_velocity(self) -> tuple[float, float]:
+        """Hip (forward, vertical) velocity, m/s."""
+        return float(self._qvel_view[self._vx]), float(self._qvel_view[self._vz])
+
+    def torso_pitch(self) -> float:
+        """Torso pitch, rad: 0 upright, positive leaning forward (cumulative)."""
+        return float(self._qpos_view[self._qpitch])
+
+    def torso_pitch_rate(self) -> float:
+        return float(self._qvel_view[self._vpitch])
+
+    # -- joints --------------------------------------------------------------------------
+    def joint_angles(self) -> list[float]:
+        """(hip1, knee1, hip2, knee2), rad: hips relative to the torso, knees to the femur."""
+        q = self._qpos_view
+        return [float(q[i]) for i in self._q_joints]
+
+    def joint_rates(self) -> list[float]:
+        v = self._qvel_view
+        return [float(v[i]) for i in self._v_joints]
+
+    def joint_power(self) -> float:
+        """Sum of |torque x rate| over the actuated joints, W (as of the last step)."""
+        torque = self.data.actuator_force
+        return float(np.abs(np.asarray(torque) * self._qvel_view[self._v_joints]).sum())
+
+    # -- feet ----------------------------------------------------------------------------
+    def foot_touch(self, leg: int) -> bool:
+        """Whether foot ``leg`` (0 or 1) touches the floor (touch sensor of the last step)."""
+        return self._sensordata[self._touch[leg]] > 0.0
+
+    def foot_position(self, leg: int) -> tuple[float, float]:
+        """Foot ``leg``'s (x, z) of the contact point (sphere bottom), m."""
+        p = self.data.site_xpos[self._foot_sites[leg]]
+        return float(p[0]), float(p[2]) - self._foot_radius
+
+    def total_mass(self) -> float:
+        return float(self.model.body_subtreemass[self.torso_body])
