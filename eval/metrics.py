@@ -49,6 +49,37 @@ def forward_hop(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
             "success": float(falls == 0.0 and error <= SPEED_SUCCESS)}
 
 
+SPEED_TOLERANCE_REL = 0.10  # BipedWalkHZD: the baseline's target, speed within 10 %
+
+
+def biped_walk(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
+    """``distance_m``: hip displacement over the episode; ``speed_mps``: that divided by
+    the episode's duration; ``speed_error_rel``: |speed - command| / command;
+    ``cost_of_transport``: the joints' absolute mechanical work, sum |tau q_dot| dt, over
+    m g distance (nan when the robot did not advance); ``falls``: 1 if the episode ended
+    early (a fall or a physics fault); ``success``: no fall."""
+    command = steps[0]["target_speed"]
+    times = np.array([s["time"] for s in steps])
+    dts = np.diff(np.concatenate([[times[0] - (times[1] - times[0]) if len(times) > 1
+                                   else 0.0], times]))
+    distance = steps[-1]["x_position"] - steps[0]["x_position"]
+    duration = times[-1] - times[0]
+    speed = distance / duration if duration > 0 else 0.0
+    work = float(np.sum(np.array([s["joint_power"] for s in steps]) * dts))
+    weight = steps[0]["total_mass"] * 9.81
+    cot = work / (weight * distance) if distance > 0.05 else math.nan
+    falls = 0.0 if truncated_or_full else 1.0
+    return {"distance_m": float(distance), "speed_mps": float(speed),
+            "speed_error_rel": float(abs(speed - command) / command),
+            "cost_of_transport": float(cot), "falls": falls,
+            "steps": float(steps[-1]["step_count"]), "success": float(falls == 0.0)}
+
+
+_BIPED = (biped_walk,
+          ("target_speed", "x_position", "time", "joint_power", "total_mass", "step_count",
+           "torso_pitch", "forward_speed", "phase", "stance_leg", "push_force"),
+          ("speed_mps", "speed_error_rel", "distance_m", "cost_of_transport", "falls"))
+
 #: env id -> (metric function, the info keys it needs, headline metrics for tables)
 METRICS = {
     "hopper_envs/VerticalHop-v0": (
@@ -61,4 +92,6 @@ METRICS = {
         ("target_speed", "x_position", "time", "body_pitch", "hop_count", "forward_speed"),
         ("speed_error_mps", "pitch_rms_rad", "falls"),
     ),
+    "hopper_envs/BipedWalkHZD-v0": _BIPED,
+    "hopper_envs/BipedWalkHZDPerturbed-v0": _BIPED,
 }

@@ -183,4 +183,118 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
     return out_path
 
 
-PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop, "hopper_envs/ForwardHop-v0": forward_hop}
+def _biped_pose(obs: np.ndarray, x: float, idx: dict) -> list[np.ndarray]:
+    """Stick-figure segments (torso, femurs, tibias) of one observation, hip at ``x``."""
+    pitch, height = obs[idx["torso_pitch"]], obs[idx["hip_height"]]
+    hip = np.array([x, height])
+
+    def down(angle):
+        return np.array([-np.sin(angle), -np.cos(angle)])
+
+    segments = [np.array([hip, hip + 0.63 * np.array([np.sin(pitch), np.cos(pitch)])])]
+    for leg in (1, 2):
+        femur = pitch + obs[idx[f"hip{leg}"]]
+        knee = hip + 0.4 * down(femur)
+        foot = knee + 0.4 * down(femur + obs[idx[f"knee{leg}"]])
+        segments += [np.array([hip, knee]), np.array([knee, foot])]
+    return segments
+
+
+def _stance_theta(obs: np.ndarray, idx: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The phase variable theta = pitch + hip_s + knee_s / 2 and its rate, per step."""
+    leg = np.where(obs[:, idx["stance_leg"]] > 0.5, 2, 1)
+    pick = lambda name: np.where(leg == 1, obs[:, idx[name.format(1)]],  # noqa: E731
+                                 obs[:, idx[name.format(2)]])
+    theta = obs[:, idx["torso_pitch"]] + pick("hip{}") + 0.5 * pick("knee{}")
+    rate = obs[:, idx["torso_pitch_rate"]] + pick("hip{}_rate") + 0.5 * pick("knee{}_rate")
+    return theta, rate
+
+
+def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
+    """A stick-figure filmstrip of a walk, the zero-dynamics limit cycle (theta against
+    theta_dot, with the designed orbit) and the joint angles against their Bezier
+    references, for each policy's mid-range episode."""
+    from baselines.hzd.gait import gait_for_speed
+    from baselines.hzd.model import RabbitModel
+
+    plt = _pyplot()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    idx = env.unwrapped.observation_structure
+    dt = env.unwrapped.dt
+    written = []
+    names = list(results)
+
+    fig, axes = plt.subplots(len(names), 1, figsize=(12, 2.2 * len(names)), squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        ep = results[name][len(results[name]) // 2]
+        obs = np.array(ep.observations)
+        start = min(len(obs) - 1, int(round(4.0 / dt)))
+        for k in range(start, min(len(obs), start + int(round(2.5 / dt))), int(round(0.2 / dt))):
+            shade = plt.get_cmap("viridis")((k - start) * dt / 2.5)
+            for segment in _biped_pose(obs[k], ep.steps[k]["x_position"], idx):
+                ax.plot(segment[:, 0], segment[:, 1], color=shade, lw=1.2)
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_aspect("equal")
+        ax.set(title=f"{name}: command {ep.options}, t = 4-6.5 s every 0.2 s",
+               xlabel="x (m)", ylabel="z (m)")
+    fig.tight_layout()
+    path = out_dir / "filmstrip.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+    model = RabbitModel()
+    fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 4.2), squeeze=False)
+    for ax, name in zip(axes[0], names):
+        ep = results[name][len(results[name]) // 2]
+        obs = np.array(ep.observations)
+        theta, rate = _stance_theta(obs, idx)
+        late = np.arange(len(obs)) * dt > 2.0
+        ax.plot(theta[late], rate[late], ".", ms=1.0, alpha=0.5, label="MuJoCo, t > 2 s")
+        gait = gait_for_speed(ep.options["target_speed"])
+        fixed = gait.restricted_fixed_point(model)
+        ax.plot(fixed["thetas"], fixed["theta_dot"], "k-", lw=1.5,
+                label="designed zero dynamics")
+        ax.set(title=f"{name}: limit cycle, command {ep.options['target_speed']:.2f} m/s",
+               xlabel="theta (rad)", ylabel="theta_dot (rad/s)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out_dir / "limit_cycle.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+    labels = ("hip_s", "knee_s", "hip_w", "knee_w")
+    fig, axes = plt.subplots(len(names), 4, figsize=(16, 2.8 * len(names)), squeeze=False)
+    for row, name in enumerate(names):
+        ep = results[name][len(results[name]) // 2]
+        obs = np.array(ep.observations)
+        window = slice(int(round(4.0 / dt)), int(round(6.0 / dt)))
+        obs = obs[window]
+        if not len(obs):
+            continue
+        t = np.arange(len(obs)) * dt + 4.0
+        theta, _ = _stance_theta(obs, idx)
+        gait = gait_for_speed(ep.options["target_speed"])
+        reference = np.array([gait.desired(th)[0] for th in theta])
+        stance2 = obs[:, idx["stance_leg"]] > 0.5
+        joints = np.column_stack([obs[:, idx[n]] for n in ("hip1", "knee1", "hip2", "knee2")])
+        actual = np.where(stance2[:, None], joints[:, [2, 3, 0, 1]], joints)
+        for col in range(4):
+            ax = axes[row, col]
+            ax.plot(t, actual[:, col], lw=1.0, label="joint")
+            ax.plot(t, reference[:, col], "k--", lw=0.8, label="Bezier reference")
+            ax.set(title=f"{name}: {labels[col]} (H0 q row {col})", xlabel="time (s)",
+                   ylabel="rad")
+        axes[row, 0].legend(fontsize=7)
+    fig.tight_layout()
+    path = out_dir / "bezier_tracking.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+    return written
+
+
+PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop, "hopper_envs/ForwardHop-v0": forward_hop,
+         "hopper_envs/BipedWalkHZD-v0": biped_walk,
+         "hopper_envs/BipedWalkHZDPerturbed-v0": biped_walk}

@@ -273,9 +273,9 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self._phase = self._phase_of(self._stance)
         self._pitch = p.torso_pitch()
         self._hip_height = p.hip_height()
-        knees_low = min(self.data.xpos[b, 2] for b in self._knee_bodies) < 0.05
-        self._fallen = (self._hip_height < self._fall_height
-                        or abs(self._pitch) > self._fall_pitch or knees_low)
+        knees_low = min(float(self.data.xpos[b, 2]) for b in self._knee_bodies) < 0.05
+        self._fallen = bool(self._hip_height < self._fall_height
+                            or abs(self._pitch) > self._fall_pitch or knees_low)
 
     # -- observation, reward, termination ------------------------------------------------
     def _get_obs(self) -> np.ndarray:
@@ -329,8 +329,8 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
 class BipedWalkHZDPerturbedEnv(BipedWalkHZDEnv):
     """``BipedWalkHZD-v0`` with random pushes and dynamics randomisation on by default:
-    pushes of 100-250 N (either way) for 0.1 s every 1.5-3 s on the torso, each link's mass x0.85-1.15,
-    friction 0.5-1.0. Same arguments (any can be overridden)."""
+    pushes of 100-250 N (either way) for 0.1 s every 1.5-3 s on the torso, each link's
+    mass x0.85-1.15, friction 0.5-1.0. Same arguments (any can be overridden)."""
 
     def __init__(self, push_force_range: tuple[float, float] = (100.0, 250.0),
                  push_interval_range: tuple[float, float] = (1.5, 3.0),

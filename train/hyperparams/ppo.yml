@@ -32,3 +32,22 @@ hopper_envs/ForwardHop-v0:
   n_steps: 2048
   policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   residual_scale: 0.2
+
+hopper_envs/BipedWalkHZD-v0:
+  <<: *default
+  # 250 Hz control, ~0.65 s steps: a 0.995 discount sees about 0.8 s (one to two steps).
+  n_timesteps: 600000
+  gamma: 0.995
+  n_steps: 1024
+  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  residual_scale: 0.2
+
+# Trained under pushes and dynamics randomisation (the env's defaults); the shipped
+# residual and from-scratch policies use this block (600k steps: about 12 min each here).
+hopper_envs/BipedWalkHZDPerturbed-v0:
+  <<: *default
+  n_timesteps: 600000
+  gamma: 0.995
+  n_steps: 1024
+  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  residual_scale: 0.2

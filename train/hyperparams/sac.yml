@@ -22,3 +22,13 @@ hopper_envs/VerticalHop-v0:
 
 hopper_envs/ForwardHop-v0:
   <<: *default
+
+hopper_envs/BipedWalkHZD-v0:
+  <<: *default
+  gamma: 0.995
+  residual_scale: 0.2
+
+hopper_envs/BipedWalkHZDPerturbed-v0:
+  <<: *default
+  gamma: 0.995
+  residual_scale: 0.2
