@@ -98,7 +98,7 @@ def main(argv=None) -> int:
                    help="env id (repeatable; default: every registered env)")
     p.add_argument("--policy", action="append", default=None,
                    help="baseline|zero|random|shipped|RUN_OR_ZIP (repeatable; "
-                        "default: baseline and shipped)")
+                        "default: baseline and shipped, where the env has shipped runs)")
     p.add_argument("--episodes", type=int, default=DEFAULT_EPISODES)
     p.add_argument("--seed", type=int, default=DEFAULT_SEED)
     p.add_argument("--json", type=Path, default=None, help="JSON file (one env and policy)")
@@ -121,7 +121,11 @@ def main(argv=None) -> int:
     rows = []
     for env_id in env_ids:
         try:
-            policies = [pol for spec in specs for pol in policy_lib.resolve(env_id, spec)]
+            # by default an env without shipped policies is evaluated with its baseline
+            policies = [pol for spec in specs
+                        if not (args.policy is None and spec == "shipped"
+                                and not policy_lib.shipped_runs(env_id))
+                        for pol in policy_lib.resolve(env_id, spec)]
         except ValueError as exc:
             p.error(str(exc))
         if (args.json or args.video or args.rerun) and len(policies) * len(env_ids) > 1:

@@ -57,7 +57,8 @@ def biped_walk(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
     the episode's duration; ``speed_error_rel``: |speed - command| / command;
     ``cost_of_transport``: the joints' absolute mechanical work, sum |tau q_dot| dt, over
     m g distance (nan when the robot did not advance); ``falls``: 1 if the episode ended
-    early (a fall or a physics fault); ``success``: no fall."""
+    early (a fall, a stall, i.e. no step for the env's ``stall_time``, or a physics fault);
+    ``success``: no early end, i.e. walking through the whole episode."""
     command = steps[0]["target_speed"]
     times = np.array([s["time"] for s in steps])
     dts = np.diff(np.concatenate([[times[0] - (times[1] - times[0]) if len(times) > 1

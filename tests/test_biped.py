@@ -196,12 +196,12 @@ def test_interpolated_gait_lies_between_its_neighbours():
     assert gait_for_speed(0.1).speed == load_gaits()[0].speed
 
 
-def test_walk_keyframe_and_phase_range_are_the_stored_fixed_point(mj, rabbit, gait):
+def test_gait_start_keyframe_and_phase_range_are_the_stored_fixed_point(mj, rabbit, gait):
     model, _ = mj
     x = np.asarray(gait.report["fixed_point"])
     qpos, qvel = mujoco_from_pinned(rabbit, x[:5], x[5:], 0, 0.0,
                                     model.geom("foot1").size[0])
-    key = model.key("walk")
+    key = model.key("gait_start")
     np.testing.assert_allclose(key.qpos, qpos, atol=1e-6)
     np.testing.assert_allclose(key.qvel, qvel, atol=1e-6)
     np.testing.assert_allclose(NOMINAL_PHASE_RANGE, (gait.theta_plus, gait.theta_minus),
@@ -247,8 +247,24 @@ def test_domain_randomisation_draws_around_nominal_and_keeps_the_start_state():
         draws.append(info["dr_torso_mass"])
         assert 0.85 * 12 <= info["dr_torso_mass"] <= 1.15 * 12
         assert 0.5 <= info["dr_friction"] <= 1.0
-        assert info["hip_height"] > 0.7  # the walk keyframe, not qpos0
+        assert info["hip_height"] > 0.7  # the gait_start keyframe, not qpos0
         assert info["total_mass"] == pytest.approx(sum(
             info[f"dr_{n}_mass"] for n in ("torso", "femur1", "tibia1", "femur2", "tibia2")))
     assert len(set(draws)) == 4
     assert base["dr_torso_mass"] == 12.0 and base["dr_friction"] == pytest.approx(0.9)
+
+
+def test_an_episode_without_a_step_for_stall_time_ends_as_stalled():
+    env = gym.make(ENV, stall_time=0.3)
+    env.reset(seed=0, options={"target_speed": 0.8})
+    u = env.unwrapped
+    controller = make_baseline(ENV, u)
+    for _ in range(int(1.0 / u.dt)):
+        _, reward, terminated, _, info = env.step(controller.act(u))
+        if terminated:
+            break
+    assert terminated and info["stalled"] and not info["fallen"]
+    assert 0.3 < info["time"] < 0.3 + 2 * u.dt and info["step_count"] == 0
+    assert info["reward_alive"] == 0.0
+    with pytest.raises(ValueError, match="stall_time"):
+        gym.make(ENV, stall_time=0.0)

@@ -8,6 +8,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+#: envs evaluated with their baseline only, and why
+UNSHIPPED = {"hopper_envs/BipedWalkHZD-v0": "the biped's learned policies are trained and "
+             "shipped for BipedWalkHZDPerturbed-v0 (pushes and randomisation)"}
 
 
 def _eval(*args, timeout=300):
@@ -40,6 +43,9 @@ def test_shipped_policies_load_and_run(tmp_path):
     import hopper_envs
 
     for env_id in hopper_envs.ENV_IDS:
+        if env_id in UNSHIPPED:
+            assert not shipped_runs(env_id), (env_id, UNSHIPPED[env_id])
+            continue
         assert shipped_runs(env_id), f"no shipped policy for {env_id}"
         for run in shipped_runs(env_id):
             for name in ("command.txt", "config.yml", "run.json", "model.zip",
@@ -57,6 +63,12 @@ def test_eval_records_video_and_rerun(tmp_path):
           "--no-progress")
     assert (tmp_path / "run.mp4").stat().st_size > 10_000
     assert (tmp_path / "run.rrd").stat().st_size > 10_000
+
+
+def test_default_policies_of_an_env_without_shipped_runs_are_the_baseline():
+    done = _eval("--env", "hopper_envs/BipedWalkHZD-v0", "--episodes", "1", "--no-progress")
+    assert "| BipedWalkHZD-v0 | baseline |" in done.stdout
+    assert done.stdout.count("| BipedWalkHZD-v0 |") == 1
 
 
 def test_eval_rejects_unknown_policy_and_env():

@@ -97,10 +97,10 @@
     <!-- qpos order: rootx rootz rooty hip1 knee1 hip2 knee2. stand: legs straight, feet
          (sphere radius 0.01 m) on the floor. Tasks start from a gait's state instead. -->
     <key name="stand" qpos="0 0.81 0 0 0 0 0"/>
-    <!-- walk: the post-impact state of the designed 0.8 m/s gait's Poincare fixed point
+    <!-- gait_start: the post-impact state of the designed 0.8 m/s gait's Poincare fixed point
          (baselines/hzd/gaits/walk_0.80.json), leg 1 in stance with its foot at x = 0;
          tests/test_biped.py pins it to the stored gait. -->
-    <key name="walk" qpos="-0.221663 0.757249 0.289912 -0.805526 0.454490 0.008288 0.123841"
+    <key name="gait_start" qpos="-0.221663 0.757249 0.289912 -0.805526 0.454490 0.008288 0.123841"
          qvel="0.896582 0.292821 0.417917 0.934600 -0.285745 0.137387 1.358579"/>
   </keyframe>
 </mujoco>

@@ -67,7 +67,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
     ## Starting State
 
-    Keyframe ``walk``: the post-impact state of the designed 0.8 m/s gait's Poincaré fixed
+    Keyframe ``gait_start``: the post-impact state of the designed 0.8 m/s gait's Poincaré fixed
     point (leg 1 in stance), plus uniform noise of ``reset_noise_scale`` on every qpos and
     qvel entry. The command is drawn uniformly from ``target_speed_range`` or set with
     ``reset(options={"target_speed": v})``. With domain randomisation on, each link's mass
@@ -81,8 +81,10 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
     ## Episode End
 
-    - Termination (``is_fallen``): hip height below ``fall_height``, ``|pitch| >
-      fall_pitch``, or a knee within 0.05 m of the floor; or a physics fault
+    - Termination: a fall (``is_fallen``: hip height below ``fall_height``, ``|pitch| >
+      fall_pitch``, or a knee within 0.05 m of the floor), a stall (``is_stalled``: no
+      step, i.e. no stance switch, for ``stall_time`` s: the robot stopped walking, e.g.
+      standing in double support after a push), or a physics fault
       (``info["physics_error"]``).
     - Truncation: 20 s (5000 steps) through ``max_episode_steps`` in the registration.
 
@@ -91,7 +93,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     ``reward_<term>``; ``stance_leg``, ``step_count``, ``phase``, ``x_position`` (hip, m),
     ``forward_speed`` and ``forward_speed_filtered`` (m/s), ``torso_pitch`` (rad),
     ``hip_height`` (m), ``joint_power`` (sum of |torque x rate|, W), ``total_mass`` (kg),
-    ``target_speed``, ``fallen``, ``time`` (s), ``push_force`` (N, the horizontal force on
+    ``target_speed``, ``fallen``, ``stalled``, ``time`` (s), ``push_force`` (N, the horizontal force on
     the torso during the coming step), ``push_count``, ``dr_<link>_mass`` (kg),
     ``dr_friction``, ``physics_error``.
 
@@ -111,6 +113,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     | ``healthy_reward``     | float | 1.0            | per-step alive reward |
     | ``fall_height``        | float | 0.55           | hip height below which the robot has fallen, m |
     | ``fall_pitch``         | float | 1.0            | torso pitch beyond which it has fallen, rad |
+    | ``stall_time``         | float | 1.5            | time without a step that ends the episode, s (the gaits step every 0.56-0.71 s) |
     | ``phase_range``        | pair  | (-0.288, 0.360)| (theta+, theta-) of the phase observation, rad |
     | ``push_force_range``   | pair  | (0, 0)         | magnitude of the random horizontal pushes on the torso, N |
     | ``push_duration``      | float | 0.1            | duration of a push, s |
@@ -125,7 +128,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     - v0: initial version (hopper_envs 0.1.0).
     """
 
-    start_keyframe = "walk"
+    start_keyframe = "gait_start"
     command_name = "target_speed"
     reward_term_names = ("speed", "upright", "torque", "alive")
     observation_structure = {
@@ -149,6 +152,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         healthy_reward: float = 1.0,
         fall_height: float = 0.55,
         fall_pitch: float = 1.0,
+        stall_time: float = 1.5,
         phase_range: tuple[float, float] = NOMINAL_PHASE_RANGE,
         push_force_range: tuple[float, float] = (0.0, 0.0),
         push_duration: float = 0.1,
@@ -168,7 +172,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
                      "fall_height"):
             check_nonnegative(name, locals()[name])
         for name in ("speed_tolerance", "speed_filter_time", "pitch_tolerance", "fall_pitch",
-                     "push_duration"):
+                     "push_duration", "stall_time"):
             check_positive(name, locals()[name])
         self._weights = {"speed": float(speed_weight), "upright": float(upright_weight),
                          "torque": float(torque_cost_weight), "alive": float(healthy_reward)}
@@ -176,6 +180,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self._speed_filter_time = float(speed_filter_time)
         self._pitch_tolerance = float(pitch_tolerance)
         self._fall_height, self._fall_pitch = float(fall_height), float(fall_pitch)
+        self._stall_time = float(stall_time)
         theta_plus, theta_minus = check_range("phase_range", phase_range)
         if theta_minus <= theta_plus:
             raise ValueError(f"phase_range must have theta+ < theta-, got {phase_range!r}")
@@ -218,6 +223,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self.command = dict(command)
         self._stance = 0
         self._step_count = 0
+        self._last_step_time = self.data.time
         self._speed_average = self.physics.hip_velocity()[0]
         self.data.xfrc_applied[:] = 0.0
         self._pushes.reset(self.np_random, self.data.time)
@@ -232,6 +238,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
     def _task_state(self) -> dict[str, Any]:
         return {"command": self.command, "stance": self._stance, "steps": self._step_count,
+                "last_step_time": self._last_step_time,
                 "speed_average": self._speed_average, "pushes": self._pushes,
                 "dr_draw": self._dr_draw, "obs": self._obs, "last_action": self._last_action,
                 "xfrc": self.data.xfrc_applied.copy()}
@@ -239,6 +246,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     def _restore_task_state(self, state: dict[str, Any]) -> None:
         self.command = dict(state["command"])
         self._stance, self._step_count = state["stance"], state["steps"]
+        self._last_step_time = state["last_step_time"]
         self._speed_average = state["speed_average"]
         self._pushes = dataclasses.replace(state["pushes"])
         self._dr_draw = dict(state["dr_draw"])
@@ -257,6 +265,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         if p.foot_touch(swing) and self._phase_of(self._stance) > 0.5:
             self._stance = swing
             self._step_count += 1
+            self._last_step_time = self.data.time
         self._speed_average += self._speed_blend * (p.hip_velocity()[0] - self._speed_average)
         self._pushes.update(self.np_random, self.data.time, self.data, p.torso_body)
         self._refresh()
@@ -276,6 +285,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         knees_low = min(float(self.data.xpos[b, 2]) for b in self._knee_bodies) < 0.05
         self._fallen = bool(self._hip_height < self._fall_height
                             or abs(self._pitch) > self._fall_pitch or knees_low)
+        self._stalled = self.data.time - self._last_step_time > self._stall_time
 
     # -- observation, reward, termination ------------------------------------------------
     def _get_obs(self) -> np.ndarray:
@@ -290,8 +300,12 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         floor (as of the latest step)."""
         return self._fallen
 
+    def is_stalled(self) -> bool:
+        """No step for ``stall_time`` s (as of the latest step)."""
+        return self._stalled
+
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        healthy = healthy and not self._fallen
+        healthy = healthy and not (self._fallen or self._stalled)
         w = self._weights
         error = self._speed_average - self.command["target_speed"]
         return {
@@ -303,7 +317,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         }
 
     def _is_terminated(self) -> bool:
-        return self._fallen
+        return self._fallen or self._stalled
 
     def _task_info(self) -> dict[str, Any]:
         p = self.physics
@@ -320,6 +334,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
             "total_mass": self._total_mass,
             "target_speed": self.command["target_speed"],
             "fallen": self._fallen,
+            "stalled": self._stalled,
             "time": self.data.time,
             "push_force": self._pushes.force,
             "push_count": self._pushes.count,
@@ -329,10 +344,10 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
 class BipedWalkHZDPerturbedEnv(BipedWalkHZDEnv):
     """``BipedWalkHZD-v0`` with random pushes and dynamics randomisation on by default:
-    pushes of 100-250 N (either way) for 0.1 s every 1.5-3 s on the torso, each link's
+    pushes of 40-100 N (either way) for 0.1 s every 1.5-3 s on the torso, each link's
     mass x0.85-1.15, friction 0.5-1.0. Same arguments (any can be overridden)."""
 
-    def __init__(self, push_force_range: tuple[float, float] = (100.0, 250.0),
+    def __init__(self, push_force_range: tuple[float, float] = (40.0, 100.0),
                  push_interval_range: tuple[float, float] = (1.5, 3.0),
                  link_mass_scale_range: tuple[float, float] = (0.85, 1.15),
                  friction_range: tuple[float, float] | None = (0.5, 1.0), **kwargs):
