@@ -1,5 +1,6 @@
 """A non-editable install (a wheel in a fresh venv, outside the repo) can gym.make every env."""
 
+import os
 import subprocess
 import sys
 import venv
@@ -16,6 +17,8 @@ for env_id in hopper_envs.ENV_IDS:
     env = gym.make(env_id)
     env.reset(seed=0)
     env.step(env.action_space.sample())
+from baselines.hzd.gait import load_gaits
+assert len(load_gaits()) >= 3 and "site-packages" in str(load_gaits.__code__.co_filename)
 print("ok", len(hopper_envs.ENV_IDS))
 """
 
@@ -33,7 +36,9 @@ def test_wheel_ships_the_models(tmp_path):
                    check=True, timeout=600)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
+    # without PYTHONPATH: a source checkout on it would shadow the installed wheel
+    clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     done = subprocess.run([str(python), "-c", CHECK], cwd=elsewhere, capture_output=True,
-                          text=True, timeout=300)
+                          text=True, timeout=300, env=clean)
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.startswith("ok")

@@ -93,9 +93,9 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     ``reward_<term>``; ``stance_leg``, ``step_count``, ``phase``, ``x_position`` (hip, m),
     ``forward_speed`` and ``forward_speed_filtered`` (m/s), ``torso_pitch`` (rad),
     ``hip_height`` (m), ``joint_power`` (sum of |torque x rate|, W), ``total_mass`` (kg),
-    ``target_speed``, ``fallen``, ``stalled``, ``time`` (s), ``push_force`` (N, the horizontal force on
-    the torso during the coming step), ``push_count``, ``dr_<link>_mass`` (kg),
-    ``dr_friction``, ``physics_error``.
+    ``target_speed``, ``fallen``, ``stalled``, ``time`` (s), ``push_force`` (N, the
+    horizontal force on the torso during the coming step), ``push_count``,
+    ``dr_<link>_mass`` (kg), ``dr_friction``, ``physics_error``.
 
     ## Arguments
 
