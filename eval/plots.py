@@ -228,14 +228,17 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     for ax, name in zip(axes[:, 0], names):
         ep = results[name][len(results[name]) // 2]
         obs = np.array(ep.observations)
-        start = min(len(obs) - 1, int(round(4.0 / dt)))
-        for k in range(start, min(len(obs), start + int(round(2.5 / dt))), int(round(0.2 / dt))):
+        span = int(round(2.5 / dt))
+        start = max(0, min(int(round(4.0 / dt)), len(obs) - span))  # early ends: the last
+        for k in range(start, min(len(obs), start + span), int(round(0.2 / dt))):
             shade = plt.get_cmap("viridis")((k - start) * dt / 2.5)
             for segment in _biped_pose(obs[k], ep.steps[k]["x_position"], idx):
                 ax.plot(segment[:, 0], segment[:, 1], color=shade, lw=1.2)
         ax.axhline(0.0, color="k", lw=0.8)
         ax.set_aspect("equal")
-        ax.set(title=f"{name}: command {ep.options}, t = 4-6.5 s every 0.2 s",
+        ax.set(title=f"{name}: command {ep.options['target_speed']:.2f} m/s, "
+                     f"t = {start * dt:.1f}-{min(len(obs), start + span) * dt:.1f} s "
+                     "every 0.2 s",
                xlabel="x (m)", ylabel="z (m)")
     fig.tight_layout()
     path = out_dir / "filmstrip.png"
@@ -269,11 +272,9 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     for row, name in enumerate(names):
         ep = results[name][len(results[name]) // 2]
         obs = np.array(ep.observations)
-        window = slice(int(round(4.0 / dt)), int(round(6.0 / dt)))
-        obs = obs[window]
-        if not len(obs):
-            continue
-        t = np.arange(len(obs)) * dt + 4.0
+        first = max(0, min(int(round(4.0 / dt)), len(obs) - int(round(2.0 / dt))))
+        obs = obs[first:first + int(round(2.0 / dt))]
+        t = (np.arange(len(obs)) + first + 1) * dt
         theta, _ = _stance_theta(obs, idx)
         gait = gait_for_speed(ep.options["target_speed"])
         reference = np.array([gait.desired(th)[0] for th in theta])

@@ -1,0 +1,16 @@
+env: hopper_envs/BipedWalkHZDPerturbed-v0
+algo: ppo
+residual: false
+seed: 0
+timesteps: null
+n_envs: null
+resume: null
+log_dir: runs
+run_name: BipedWalkHZDPerturbed-v0__ppo_scratch
+checkpoint_freq: 50000
+eval_freq: 100000
+eval_episodes: 6
+keep_checkpoints: 2
+progress_bar: false
+verbose: 0
+threads: 1
