@@ -12,8 +12,8 @@
 <mujoco model="rabbit">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- 1 ms step: the soft point-foot contact (solref 0.005) resolves the heel strike; the
-       walk is the same with 0.5 ms to 1 mm per step (README, "Time step"). -->
+  <!-- 1 ms step: halving it changes the HZD baseline's walking speed by at most 0.01 m/s
+       (README, "Contact and time step"). -->
   <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="10"/>
 
   <default>
