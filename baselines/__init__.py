@@ -8,12 +8,15 @@ from __future__ import annotations
 
 from baselines.energy_pumping import EnergyPumpingController, EnergyPumpingGains
 from baselines.flip import FlipController, FlipGains
+from baselines.hzd.controller import HZDController, HZDGains
 from baselines.raibert import RaibertController, RaibertGains
 
 _BASELINES = {
     "hopper_envs/VerticalHop-v0": EnergyPumpingController,
     "hopper_envs/ForwardHop-v0": RaibertController,
     "hopper_envs/FrontFlip-v0": FlipController,
+    "hopper_envs/BipedWalkHZD-v0": HZDController,
+    "hopper_envs/BipedWalkHZDPerturbed-v0": HZDController,
 }
 
 
@@ -28,5 +31,4 @@ def make_baseline(env_id: str, env):
 
 
 __all__ = ["EnergyPumpingController", "EnergyPumpingGains", "FlipController", "FlipGains",
-           "RaibertController",
-           "RaibertGains", "make_baseline"]
+           "HZDController", "HZDGains", "RaibertController", "RaibertGains", "make_baseline"]

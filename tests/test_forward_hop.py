@@ -137,3 +137,16 @@ def test_falling_over_terminates():
     mujoco.mj_forward(u.model, u.data)
     _, _, terminated, _, info = env.step(np.zeros(2, np.float32))
     assert terminated and info["fallen"] and info["reward_alive"] == 0.0
+
+
+def test_randomised_episodes_start_from_the_keyframe():
+    """Applying a draw recomputes MuJoCo's constants without moving the state."""
+    nominal = gym.make(ENV).unwrapped
+    randomised = gym.make(ENV, leg_stiffness_scale_range=(0.8, 1.2),
+                          body_mass_scale_range=(0.9, 1.1)).unwrapped
+    obs_nominal, _ = nominal.reset(seed=3)
+    obs_randomised, info = randomised.reset(seed=3)
+    assert info["dr_leg_stiffness"] != 6000.0
+    height = nominal.observation_structure["torso_height"]
+    assert abs(obs_randomised[height] - obs_nominal[height]) < 0.03
+    assert obs_randomised[height] > 0.05  # the drop keyframe, 0.08 m up, plus noise
