@@ -8,10 +8,12 @@ from __future__ import annotations
 
 from baselines.energy_pumping import EnergyPumpingController, EnergyPumpingGains
 from baselines.raibert import RaibertController, RaibertGains
+from baselines.tail3d import Tail3DController, Tail3DGains
 
 _BASELINES = {
     "hopper_envs/VerticalHop-v0": EnergyPumpingController,
     "hopper_envs/ForwardHop-v0": RaibertController,
+    "hopper_envs/TailReorient3D-v0": Tail3DController,
 }
 
 
@@ -26,4 +28,4 @@ def make_baseline(env_id: str, env):
 
 
 __all__ = ["EnergyPumpingController", "EnergyPumpingGains", "RaibertController",
-           "RaibertGains", "make_baseline"]
+           "RaibertGains", "Tail3DController", "Tail3DGains", "make_baseline"]

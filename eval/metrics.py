@@ -49,6 +49,27 @@ def forward_hop(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
             "success": float(falls == 0.0 and error <= SPEED_SUCCESS)}
 
 
+ATTITUDE_SUCCESS_DEG = 5.0  # deg, TailReorient3D success: error at the end of the flight
+
+
+def tail_reorient_3d(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
+    """``attitude_error_deg``: geodesic attitude error at the end of the flight (the last
+    step); ``time_to_5deg_s``: the first time the error is at most 5 degrees (NaN if never,
+    so that the table's mean covers the episodes that get there); ``twist_error_deg``: the
+    final error's component about the tail axis z_b; ``falls``: 1 if the episode ended
+    early (a physics fault); ``success``: no early end and the final error <= 5 degrees."""
+    final = math.degrees(steps[-1]["attitude_error"])
+    reached = [s["time"] for s in steps if math.degrees(s["attitude_error"])
+               <= ATTITUDE_SUCCESS_DEG]
+    falls = 0.0 if truncated_or_full else 1.0
+    return {"attitude_error_deg": final,
+            "time_to_5deg_s": reached[0] if reached else math.nan,
+            "twist_error_deg": abs(math.degrees(steps[-1]["twist_error"])),
+            "target_angle_deg": math.degrees(steps[0]["target_angle"]),
+            "falls": falls,
+            "success": float(falls == 0.0 and final <= ATTITUDE_SUCCESS_DEG)}
+
+
 #: env id -> (metric function, the info keys it needs, headline metrics for tables)
 METRICS = {
     "hopper_envs/VerticalHop-v0": (
@@ -60,5 +81,11 @@ METRICS = {
         forward_hop,
         ("target_speed", "x_position", "time", "body_pitch", "hop_count", "forward_speed"),
         ("speed_error_mps", "pitch_rms_rad", "falls"),
+    ),
+    "hopper_envs/TailReorient3D-v0": (
+        tail_reorient_3d,
+        ("attitude_error", "twist_error", "target_angle", "time", "tail_pitch", "tail_yaw",
+         "tail_ext"),
+        ("attitude_error_deg", "time_to_5deg_s", "falls"),
     ),
 }

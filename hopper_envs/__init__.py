@@ -15,6 +15,7 @@ __version__ = "0.1.0"
 _ENVS = {
     "hopper_envs/VerticalHop-v0": ("hopper_envs.envs.tailed_hopper:VerticalHopEnv", 5000),
     "hopper_envs/ForwardHop-v0": ("hopper_envs.envs.tailed_hopper:ForwardHopEnv", 5000),
+    "hopper_envs/TailReorient3D-v0": ("hopper_envs.envs.tail_reorient:TailReorient3DEnv", 50),
 }
 
 #: every environment id of the suite, in registration order

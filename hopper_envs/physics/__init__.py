@@ -1,5 +1,6 @@
 """Named physics accessors, one class per robot."""
 
+from hopper_envs.physics.tail3d import Tail3DPhysics
 from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
 
-__all__ = ["TailedHopperPhysics"]
+__all__ = ["Tail3DPhysics", "TailedHopperPhysics"]

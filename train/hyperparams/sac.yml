@@ -22,3 +22,6 @@ hopper_envs/VerticalHop-v0:
 
 hopper_envs/ForwardHop-v0:
   <<: *default
+
+hopper_envs/TailReorient3D-v0:
+  <<: *default

@@ -1,0 +1,431 @@
+"""Attitude reorientation in flight with a 2-DOF extensible tail (``assets/tail3d``)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hopper_envs import rewards
+from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, check_nonnegative,
+                                   check_positive)
+from hopper_envs.physics.tail3d import Tail3DPhysics
+
+_DEFAULT_XML = "tail3d/scene.xml"
+GRAVITY = 9.81  # m/s^2, the model's option gravity
+SUCCESS_ANGLE = math.radians(5.0)  # rad, attitude error at the end of a successful flight
+_JOINT_LIMIT_MARGIN = 0.1  # fraction of a tail joint's half-range where the limit cost starts
+#: target axis distributions: "sphere" (any axis), "driven" (perpendicular to the tail at
+#: rest, the body axes the tail drives directly), "twist" (along the tail's rest direction)
+AXIS_DISTRIBUTIONS = ("sphere", "driven", "twist")
+
+
+def rotation_vector(target: np.ndarray, quat: np.ndarray) -> np.ndarray:
+    """Rotation vector (body frame, rad) that turns attitude ``quat`` into ``target``; its norm
+    is the geodesic angle in [0, pi]. Both are unit quaternions (w, x, y, z)."""
+    error = np.empty(3)
+    mujoco.mju_subQuat(error, target, quat)
+    return error
+
+
+def quat_from_axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation by ``angle`` (rad) about unit ``axis``."""
+    quat = np.empty(4)
+    mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, dtype=float), float(angle))
+    return quat
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Quaternion product a * b."""
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, a, b)
+    return out
+
+
+class TailReorient3DEnv(HopperEnvBase):
+    r"""
+    ## Description
+
+    The 3D tail robot of ``assets/tail3d`` (the hopping-robot document, sec. 10-11): a box
+    body on a free joint with a tail that pitches and yaws about a pivot and extends, with a
+    0.35 kg mass at its end. The robot is in one flight (a ballistic arc of
+    ``flight_duration``, contacts disabled) that starts with zero angular momentum, which
+    the flight conserves: the tail can turn the body only by moving itself (eq. (163)-(164):
+    omega_b = -I_c^-1 F theta_dot_tail). The task is to bring the body to a commanded
+    attitude, a rotation by ``target_angle`` about ``target_axis`` (body frame at the
+    start), by the end of the flight. The tail drives the body axes x_b and y_b directly;
+    the axis z_b along the tail at rest it can turn only by a closed loop of the tail
+    (geometric phase).
+
+    ## Action Space
+
+    ``Box(-1, 1, (3,), float32)`` scaled to the position servos' ranges; finite values
+    outside [-1, 1] are clipped.
+
+    | Num | Action                     | Scaled to        | Actuator     |
+    |-----|----------------------------|------------------|--------------|
+    | 0   | tail pitch target          | [-2.4, 2.4] rad  | ``tail_pitch`` |
+    | 1   | tail yaw target            | [-2.4, 2.4] rad  | ``tail_yaw`` |
+    | 2   | tail extension target      | [0, 0.15] m      | ``tail_ext`` |
+
+    With ``motor_actions=True`` actions 0 and 1 are the targets of the tail mechanism's two
+    motors (phi1, phi2) of eq. (172)-(174), each in [-2.4, 2.4] rad, mapped to (pitch, yaw)
+    through the mechanism's kinematics (the integral of J_mt).
+
+    ## Observation Space
+
+    ``Box(-1e10, 1e10, (23,), float64)``; indices by name in ``observation_structure``.
+    No Euler angles: every entry is finite and continuous at every attitude.
+
+    | Num   | Observation                                                   | Unit  |
+    |-------|---------------------------------------------------------------|-------|
+    | 0-8   | body rotation matrix, world from body, row-major              | -     |
+    | 9-11  | body angular velocity, body frame (``body_gyro``)             | rad/s |
+    | 12-14 | tail pitch, tail yaw (rad), tail extension (m)                | rad, m|
+    | 15-17 | their rates                                                   | rad/s, m/s |
+    | 18-20 | attitude error: rotation vector from the body to the target, body frame | rad |
+    | 21    | commanded rotation angle ``target_angle``                     | rad   |
+    | 22    | flight time left                                              | s     |
+
+    ## Rewards
+
+    Additive and weighted; ``reward == sum(info["reward_<term>"])``:
+
+    - ``reward_attitude``: ``attitude_weight * (1 - e / pi)`` per step, ``e`` the geodesic
+      attitude error (the norm of obs 18-20).
+    - ``reward_ctrl``: ``-ctrl_cost_weight * sum((tau_i / tau_max_i)^2)``, the servo forces
+      relative to their limits.
+    - ``reward_joint_limit``: ``-joint_limit_weight * sum(((|q| - 0.9) / 0.1)^2)`` over the
+      tail joints within 10 % of a limit (``q`` normalised to -1..1 over the range).
+    - ``reward_terminal``: on the step that ends the flight,
+      ``terminal_weight * exp(-(e / terminal_tolerance)^2)``; 0 on every other step.
+
+    ## Starting State
+
+    Keyframe ``flight`` (body 1.5 m up, tail straight, at rest) with a random body attitude
+    (uniform on SO(3), or the identity with ``random_initial_attitude=False``), uniform noise
+    of ``reset_noise_scale`` on the tail joints (clipped to their ranges), the tail at rest
+    and the robot moving up at ``g flight_duration / 2`` so that the flight's arc ends at
+    the start height. The angular momentum is zero. The command: ``target_angle`` uniform in
+    ``[0, max_target_angle]``, ``target_axis`` from ``axis_distribution``; both can be set
+    with ``reset(options={"target_angle": a, "target_axis": (x, y, z)})``.
+
+    ## Episode End
+
+    - Termination: a physics fault only (``info["physics_error"]``).
+    - Truncation: at the end of the flight through ``max_episode_steps`` (50 steps = 0.5 s
+      at 100 Hz in the registration; with another ``flight_duration`` or ``frame_skip`` pass
+      ``max_episode_steps=env.flight_steps``).
+
+    ## Info
+
+    ``reward_<term>``; ``attitude_error`` (rad, geodesic), ``attitude_error_vec`` (rad,
+    body frame), ``target_angle`` (rad), ``target_axis`` (body frame at the start),
+    ``twist_error`` (rad, the error's component about z_b), ``tail_pitch``, ``tail_yaw``
+    (rad), ``tail_ext`` (m), ``angular_momentum`` (kg m^2/s, norm), ``flight_over``,
+    ``time`` (s), ``physics_error``.
+
+    ## Arguments
+
+    | Parameter                 | Type  | Default     | Description |
+    |---------------------------|-------|-------------|-------------|
+    | ``xml_file``              | str   | ``"tail3d/scene.xml"`` | model |
+    | ``frame_skip``            | int   | 10          | physics steps (1 ms) per control step: 100 Hz |
+    | ``flight_duration``       | float | 0.5         | flight time, s |
+    | ``max_target_angle``      | float | pi/2        | largest commanded rotation, rad (at most pi) |
+    | ``axis_distribution``     | str   | ``"sphere"``| ``sphere``, ``driven`` (axes in the x_b-y_b plane) or ``twist`` (z_b) |
+    | ``random_initial_attitude`` | bool | True       | uniform initial attitude, else the identity |
+    | ``tail_offset``           | float | 0.0         | d5 of eq. (157): body COM to tail pivot along z_b, m |
+    | ``motor_actions``         | bool  | False       | actions 0-1 in the mechanism's motor space |
+    | ``mechanism_ratio``       | float | 1.0         | w / r of the tail mechanism, eq. (174) (``motor_actions``) |
+    | ``attitude_weight``       | float | 1.0         | weight of ``reward_attitude`` |
+    | ``ctrl_cost_weight``      | float | 0.05        | weight of the control cost |
+    | ``joint_limit_weight``    | float | 1.0         | weight of the joint-limit cost |
+    | ``terminal_weight``       | float | 20.0        | weight of ``reward_terminal`` |
+    | ``terminal_tolerance``    | float | 0.05        | width of the terminal reward, rad |
+    | ``reset_noise_scale``     | float | 0.01        | half-width of the tail-joint reset noise |
+    | ``render_mode``, ``width``, ``height`` | | | as in ``VerticalHop-v0`` |
+    | ``camera_name``           | str   | ``"track"`` | ``track`` (follows the robot) or ``fixed`` |
+
+    ## Version History
+
+    - v0: initial version (hopper_envs 0.1.0).
+    """
+
+    start_keyframe = "flight"
+    command_name = "target_angle"
+    reward_term_names = ("attitude", "ctrl", "joint_limit", "terminal")
+    observation_structure = {
+        **{f"body_rotation_{i}{j}": 3 * i + j for i in range(3) for j in range(3)},
+        "body_angular_velocity_x": 9, "body_angular_velocity_y": 10,
+        "body_angular_velocity_z": 11, "tail_pitch": 12, "tail_yaw": 13, "tail_ext": 14,
+        "tail_pitch_rate": 15, "tail_yaw_rate": 16, "tail_ext_rate": 17,
+        "attitude_error_x": 18, "attitude_error_y": 19, "attitude_error_z": 20,
+        "target_angle": 21, "time_left": 22,
+    }
+
+    def __init__(
+        self,
+        xml_file: str = _DEFAULT_XML,
+        frame_skip: int = 10,
+        flight_duration: float = 0.5,
+        max_target_angle: float = math.pi / 2,
+        axis_distribution: str = "sphere",
+        random_initial_attitude: bool = True,
+        tail_offset: float = 0.0,
+        motor_actions: bool = False,
+        mechanism_ratio: float = 1.0,
+        attitude_weight: float = 1.0,
+        ctrl_cost_weight: float = 0.05,
+        joint_limit_weight: float = 1.0,
+        terminal_weight: float = 20.0,
+        terminal_tolerance: float = 0.05,
+        reset_noise_scale: float = 0.01,
+        render_mode: str | None = None,
+        width: int = DEFAULT_SIZE,
+        height: int = DEFAULT_SIZE,
+        camera_name: str = "track",
+        default_camera_config: dict[str, float] | None = None,
+    ):
+        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        check_positive("flight_duration", flight_duration)
+        check_positive("max_target_angle", max_target_angle)
+        if max_target_angle > math.pi:
+            raise ValueError(f"max_target_angle must be at most pi, got {max_target_angle!r}")
+        if axis_distribution not in AXIS_DISTRIBUTIONS:
+            raise ValueError(f"axis_distribution must be one of {AXIS_DISTRIBUTIONS}, "
+                             f"got {axis_distribution!r}")
+        for name in ("random_initial_attitude", "motor_actions"):
+            if not isinstance(locals()[name], (bool, np.bool_)):
+                raise ValueError(f"{name} must be a bool, got {locals()[name]!r}")
+        if isinstance(tail_offset, bool) or not isinstance(tail_offset, (int, float)) \
+                or not math.isfinite(tail_offset):
+            raise ValueError(f"tail_offset must be a finite number, got {tail_offset!r}")
+        check_positive("mechanism_ratio", mechanism_ratio)
+        if mechanism_ratio >= 2.0:
+            raise ValueError(f"mechanism_ratio must be < 2 (w < 2r), got {mechanism_ratio!r}")
+        for name in ("attitude_weight", "ctrl_cost_weight", "joint_limit_weight",
+                     "terminal_weight"):
+            check_nonnegative(name, locals()[name])
+        check_positive("terminal_tolerance", terminal_tolerance)
+        self._flight_duration = float(flight_duration)
+        self._max_target_angle = float(max_target_angle)
+        self._axis_distribution = axis_distribution
+        self._random_attitude = bool(random_initial_attitude)
+        self._tail_offset = float(tail_offset)
+        self._motor_actions = bool(motor_actions)
+        self._mechanism_ratio = float(mechanism_ratio)
+        self._weights = {"attitude": float(attitude_weight), "ctrl": float(ctrl_cost_weight),
+                         "joint_limit": float(joint_limit_weight),
+                         "terminal": float(terminal_weight)}
+        self._terminal_tolerance = float(terminal_tolerance)
+        super().__init__(
+            xml_file=xml_file, frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
+            render_mode=render_mode, width=width, height=height, camera_name=camera_name,
+            default_camera_config=default_camera_config,
+        )
+
+    # -- model ---------------------------------------------------------------------------
+    def _initialize_simulation(self):
+        model, data = super()._initialize_simulation()
+        model.body_pos[model.body("tail").id, 2] = self._tail_offset
+        return model, data
+
+    @property
+    def flight_steps(self) -> int:
+        """Control steps in one flight (the registration's ``max_episode_steps`` at the
+        defaults)."""
+        return int(round(self._flight_duration / self.dt))
+
+    @property
+    def flight_duration(self) -> float:
+        """Flight time, s."""
+        return self._flight_duration
+
+    # -- commands ------------------------------------------------------------------------
+    @property
+    def command_range(self) -> tuple[float, float]:
+        """(low, high) of ``target_angle``, rad."""
+        return 0.0, self._max_target_angle
+
+    def command_options(self, fraction: float) -> dict[str, float]:
+        """``reset`` options that fix ``target_angle`` at ``fraction`` (0..1) of its range
+        (the axis is still drawn)."""
+        return {"target_angle": float(fraction) * self._max_target_angle}
+
+    def _sample_axis(self) -> np.ndarray:
+        rng = self.np_random
+        if self._axis_distribution == "twist":
+            return np.array([0.0, 0.0, 1.0 if rng.uniform() < 0.5 else -1.0])
+        if self._axis_distribution == "driven":
+            phi = rng.uniform(0.0, 2.0 * math.pi)
+            return np.array([math.cos(phi), math.sin(phi), 0.0])
+        axis = rng.normal(size=3)
+        return axis / np.linalg.norm(axis)
+
+    def _sample_command(self) -> dict[str, Any]:
+        angle = float(self.np_random.uniform(0.0, self._max_target_angle))
+        return {"target_angle": angle, "target_axis": self._sample_axis()}
+
+    def _command_from_options(self, options: dict | None) -> dict[str, Any] | None:
+        options = {} if options is None else options
+        unknown = set(options) - {"target_angle", "target_axis"}
+        if unknown:
+            raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
+                             "accepted: ['target_angle', 'target_axis']")
+        command = {}
+        if "target_angle" in options:
+            value = options["target_angle"]
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+                    or not math.isfinite(value) or not 0.0 <= value <= self._max_target_angle:
+                raise ValueError(
+                    f"reset options: target_angle={value!r} must be a number in "
+                    f"[0, {self._max_target_angle}] rad (max_target_angle)")
+            command["target_angle"] = float(value)
+        if "target_axis" in options:
+            try:
+                axis = np.asarray(options["target_axis"], dtype=float)
+            except (TypeError, ValueError):
+                axis = np.full(1, np.nan)
+            norm = float(np.linalg.norm(axis)) if axis.shape == (3,) else math.nan
+            if not (math.isfinite(norm) and norm > 1e-9):
+                raise ValueError(f"reset options: target_axis={options['target_axis']!r} "
+                                 "must be a finite nonzero 3-vector")
+            command["target_axis"] = axis / norm
+        return command or None
+
+    # -- reset ---------------------------------------------------------------------------
+    def _apply_reset_noise(self) -> None:
+        p = self.physics
+        if self._random_attitude:
+            quat = self.np_random.normal(size=4)
+            p.set_body_quat(quat / np.linalg.norm(quat))
+        s = self._reset_noise_scale
+        low, high = p.tail_range[:, 0], p.tail_range[:, 1]
+        tail = np.clip(p.tail_state() + self.np_random.uniform(-s, s, size=3), low, high)
+        p.set_tail_state(tail)
+        self.data.ctrl[:] = tail  # the servos hold the tail where it starts
+        p.set_linear_velocity(np.array([0.0, 0.0, 0.5 * GRAVITY * self._flight_duration]))
+
+    # -- actions -------------------------------------------------------------------------
+    def step(self, action):
+        if not self._motor_actions:
+            return super().step(action)
+        clipped = self._validate_action(action)
+        pitch, yaw = self._tail_from_motor_action(clipped)
+        half = self.physics.tail_range[:2, 1]
+        return super().step(np.array([pitch / half[0], yaw / half[1], clipped[2]]))
+
+    def _tail_from_motor_action(self, action) -> tuple[float, float]:
+        from hopper_envs.analytic.tail3d import tail_from_motor
+
+        half = self.physics.tail_range[:2, 1]
+        pitch, yaw = tail_from_motor(action[0] * half[0], action[1] * half[1],
+                                     self._mechanism_ratio)
+        return (float(np.clip(pitch, -half[0], half[0])),
+                float(np.clip(yaw, -half[1], half[1])))
+
+    # -- task state ----------------------------------------------------------------------
+    def _init_task(self, command: dict[str, Any] | None = None) -> None:
+        if not hasattr(self, "physics"):
+            self.physics = Tail3DPhysics(self.model, self.data)
+            self._tail_half = 0.5 * np.ptp(self.physics.tail_range, axis=1)
+            self._tail_mid = self.physics.tail_range.mean(axis=1)
+            self._force_limit = self.model.actuator_forcerange[:, 1].copy()
+        if command is None:  # construction: a placeholder until the first reset
+            command = {"target_angle": 0.0, "target_axis": np.array([1.0, 0.0, 0.0])}
+        # options may fix the angle or the axis alone: the other one is drawn here
+        angle = command.get("target_angle")
+        if angle is None:
+            angle = float(self.np_random.uniform(0.0, self._max_target_angle))
+        axis = command.get("target_axis")
+        self._axis = self._sample_axis() if axis is None else np.array(axis, dtype=float)
+        self.command = {"target_angle": angle}
+        rotation = quat_from_axis_angle(self._axis, angle)
+        self._target_quat = quat_multiply(self.physics.body_quat(), rotation)
+        self._steps = 0
+        self._update_attitude()
+
+    def _task_state(self) -> dict[str, Any]:
+        return {"command": self.command, "axis": self._axis, "target": self._target_quat,
+                "steps": self._steps, "obs": self._obs, "last_action": self._last_action}
+
+    def _restore_task_state(self, state: dict[str, Any]) -> None:
+        self.command = dict(state["command"])
+        self._axis = state["axis"].copy()
+        self._target_quat = state["target"].copy()
+        self._steps = state["steps"]
+        self._obs = state["obs"].copy()
+        self._last_action = tuple(state["last_action"])
+        self._update_attitude()
+
+    def _update_task(self) -> None:
+        self._steps += 1
+        self._update_attitude()
+
+    def _update_attitude(self) -> None:
+        p = self.physics
+        self._error_vec = rotation_vector(self._target_quat, p.body_quat())
+        self._error = float(np.linalg.norm(self._error_vec))
+        self._tail = p.tail_state()
+
+    # -- observation, reward, termination ------------------------------------------------
+    @property
+    def attitude_error(self) -> float:
+        """Geodesic attitude error to the target, rad (as of the latest step)."""
+        return self._error
+
+    @property
+    def attitude_error_vector(self) -> np.ndarray:
+        """Rotation vector from the body to the target attitude, body frame, rad."""
+        return self._error_vec.copy()
+
+    @property
+    def target_quat(self) -> np.ndarray:
+        """Target attitude, unit quaternion (w, x, y, z), world from body."""
+        return self._target_quat.copy()
+
+    @property
+    def time_left(self) -> float:
+        """Flight time left, s (0 after the flight)."""
+        return max(0.0, (self.flight_steps - self._steps) * self.dt)
+
+    def _get_obs(self) -> np.ndarray:
+        p = self.physics
+        return np.concatenate([
+            p.body_rotation().ravel(), p.body_angular_velocity(), self._tail, p.tail_rates(),
+            self._error_vec, [self.command["target_angle"], self.time_left]])
+
+    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        w = self._weights
+        forces = self.data.actuator_force / self._force_limit
+        normalised = (self._tail - self._tail_mid) / self._tail_half
+        final = self._steps == self.flight_steps
+        return {
+            "attitude": w["attitude"] * rewards.reward_geodesic(self._error) if healthy else 0.0,
+            "ctrl": -w["ctrl"] * rewards.cost_ctrl(forces.tolist()),
+            "joint_limit": -w["joint_limit"] * rewards.cost_joint_limit(
+                normalised.tolist(), _JOINT_LIMIT_MARGIN),
+            "terminal": w["terminal"] * rewards.gaussian_tracking(
+                self._error, self._terminal_tolerance) if final and healthy else 0.0,
+        }
+
+    def _is_terminated(self) -> bool:
+        return False
+
+    def _task_info(self) -> dict[str, Any]:
+        tail = self._tail
+        return {
+            "attitude_error": self._error,
+            "attitude_error_vec": self._error_vec.copy(),
+            "target_angle": self.command["target_angle"],
+            "target_axis": self._axis.copy(),
+            "twist_error": float(self._error_vec[2]),
+            "tail_pitch": float(tail[0]), "tail_yaw": float(tail[1]),
+            "tail_ext": float(tail[2]),
+            "angular_momentum": float(np.linalg.norm(self.physics.angular_momentum())),
+            "flight_over": self._steps >= self.flight_steps,
+            "time": self.data.time,
+        }
