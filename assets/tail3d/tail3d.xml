@@ -15,7 +15,7 @@
 
   <!-- Free flight: no contacts (the flight never reaches the ground); gravity acts on the
        centre of mass only, so it cannot change the attitude (README, "Flight"). -->
-  <option timestep="0.001" integrator="RK4">
+  <option timestep="0.0005" integrator="RK4">
     <flag contact="disable"/>
   </option>
 

@@ -132,7 +132,7 @@ class TailReorient3DEnv(HopperEnvBase):
     | Parameter                 | Type  | Default     | Description |
     |---------------------------|-------|-------------|-------------|
     | ``xml_file``              | str   | ``"tail3d/scene.xml"`` | model |
-    | ``frame_skip``            | int   | 10          | physics steps (1 ms) per control step: 100 Hz |
+    | ``frame_skip``            | int   | 20          | physics steps (0.5 ms) per control step: 100 Hz |
     | ``flight_duration``       | float | 0.5         | flight time, s |
     | ``max_target_angle``      | float | pi/2        | largest commanded rotation, rad (at most pi) |
     | ``axis_distribution``     | str   | ``"sphere"``| ``sphere``, ``driven`` (axes in the x_b-y_b plane) or ``twist`` (z_b) |
@@ -169,7 +169,7 @@ class TailReorient3DEnv(HopperEnvBase):
     def __init__(
         self,
         xml_file: str = _DEFAULT_XML,
-        frame_skip: int = 10,
+        frame_skip: int = 20,
         flight_duration: float = 0.5,
         max_target_angle: float = math.pi / 2,
         axis_distribution: str = "sphere",
