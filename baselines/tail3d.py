@@ -173,3 +173,4 @@ class Tail3DController:
 
 def _conjugate(quat: np.ndarray) -> np.ndarray:
     return np.array([quat[0], -quat[1], -quat[2], -quat[3]])
+

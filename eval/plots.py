@@ -183,4 +183,49 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
     return out_path
 
 
-PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop, "hopper_envs/ForwardHop-v0": forward_hop}
+def tail_reorient_3d(results: dict[str, list], out_dir: Path, env) -> list[Path]:
+    """Attitude error over the flight for every episode of each policy (log scale, the 5
+    degree success line), and the tail joint trajectories of three episodes (smallest,
+    middle and largest command)."""
+    plt = _pyplot()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    cmap = plt.get_cmap("viridis")
+    fig, axes = plt.subplots(1, len(results), figsize=(5.5 * len(results), 4), squeeze=False,
+                             sharey=True)
+    for ax, (name, episodes) in zip(axes[0], results.items()):
+        for i, ep in enumerate(episodes):
+            t = [s["time"] for s in ep.steps]
+            error = [max(math.degrees(s["attitude_error"]), 1e-2) for s in ep.steps]
+            ax.plot(t, error, color=cmap(i / max(1, len(episodes) - 1)), lw=0.8)
+        ax.axhline(5.0, color="k", lw=0.6, ls="--")
+        ax.set(title=f"{name}: attitude error (colour: command angle)", xlabel="time (s)",
+               ylabel="geodesic error (deg)", yscale="log")
+    fig.tight_layout()
+    path = out_dir / "attitude_error.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+    fig, axes = plt.subplots(3, len(results), figsize=(5.5 * len(results), 7), squeeze=False,
+                             sharex=True)
+    for col, (name, episodes) in enumerate(results.items()):
+        for ep in (episodes[0], episodes[len(episodes) // 2], episodes[-1]):
+            t = [s["time"] for s in ep.steps]
+            label = f"{math.degrees(ep.steps[0]['target_angle']):.0f} deg"
+            for row, key in enumerate(("tail_pitch", "tail_yaw", "tail_ext")):
+                axes[row, col].plot(t, [s[key] for s in ep.steps], lw=0.9, label=label)
+        axes[0, col].set(title=f"{name}: tail pitch", ylabel="rad")
+        axes[1, col].set(title=f"{name}: tail yaw", ylabel="rad")
+        axes[2, col].set(title=f"{name}: tail extension", ylabel="m", xlabel="time (s)")
+        axes[0, col].legend(fontsize=7)
+    fig.tight_layout()
+    path = out_dir / "tail_joints.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+    return written
+
+
+PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop, "hopper_envs/ForwardHop-v0": forward_hop,
+         "hopper_envs/TailReorient3D-v0": tail_reorient_3d}

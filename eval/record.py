@@ -26,9 +26,16 @@ class VideoRecorder:
 
 
 class RerunRecorder:
-    """Log the robot's bodies in 3D and the task's scalars to a rerun recording file."""
+    """Log the robot in 3D and the task's scalars to a rerun recording file.
 
-    _BODIES = ("tail_mass", "torso", "foot")
+    Every geom of the model with a box, sphere or capsule shape is logged as a box, a point
+    or a line at its pose (any robot, 3D attitude included), and the body chain as a line
+    through the body centres; scalars are the task's info entries in ``_SCALARS``.
+    """
+
+    _BODIES = ("tail_mass", "torso", "foot", "body", "tail")
+    _SCALARS = ("apex_estimate", "target_height", "leg_compression", "attitude_error",
+                "twist_error", "tail_pitch", "tail_yaw", "tail_ext")
 
     def __init__(self, path: str | Path, env_id: str, every: int = 2):
         import rerun as rr
@@ -51,11 +58,35 @@ class RerunRecorder:
         points = np.array([u.data.body(name).xpos for name in bodies])
         s.log("robot/links", rr.LineStrips3D([points]))
         s.log("robot/bodies", rr.Points3D(points, radii=0.02, labels=bodies))
-        for key in ("apex_estimate", "target_height", "leg_compression"):
+        self._log_geoms(u.model, u.data)
+        for key in self._SCALARS:
             if key in info:
                 s.log(f"task/{key}", rr.Scalars(float(info[key])))
         for i, name in enumerate(u.actuator_names):
             s.log(f"ctrl/{name}", rr.Scalars(float(u.data.ctrl[i])))
+
+    def _log_geoms(self, model, data) -> None:
+        import mujoco
+
+        rr, s = self.rr, self.stream
+        for g in range(model.ngeom):
+            if model.geom_bodyid[g] == 0:
+                continue  # the world's geoms (floor)
+            name = model.geom(g).name or f"geom{g}"
+            kind, size = model.geom_type[g], model.geom_size[g]
+            pos, mat = data.geom_xpos[g], data.geom_xmat[g].reshape(3, 3)
+            if kind == mujoco.mjtGeom.mjGEOM_BOX:
+                quat = np.empty(4)
+                mujoco.mju_mat2Quat(quat, mat.ravel())
+                s.log(f"robot/geoms/{name}", rr.Boxes3D(
+                    centers=[pos], half_sizes=[size],
+                    quaternions=[rr.Quaternion(xyzw=[*quat[1:], quat[0]])]))
+            elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+                s.log(f"robot/geoms/{name}", rr.Points3D([pos], radii=float(size[0])))
+            elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                half = mat[:, 2] * size[1]
+                s.log(f"robot/geoms/{name}", rr.LineStrips3D(
+                    [[pos - half, pos + half]], radii=float(size[0])))
 
     def close(self, fps: float = 0.0) -> None:
         self.stream.flush()

@@ -51,6 +51,29 @@ def test_tail3d_sizes_and_axes_are_pinned(model):
                                    atol=1e-12)
 
 
+def _dh(alpha, a, theta, d):
+    """Craig's modified DH transform: Rx(alpha) Tx(a) Rz(theta) Tz(d)."""
+    ca, sa, ct, st = np.cos(alpha), np.sin(alpha), np.cos(theta), np.sin(theta)
+    rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
+    rz = np.array([[ct, -st, 0], [st, ct, 0], [0, 0, 1]])
+    out = np.eye(4)
+    out[:3, :3] = rx @ rz
+    out[:3, 3] = np.array([a, 0, 0]) + rx @ rz @ np.array([0, 0, d])
+    return out
+
+
+def test_dh_table_gives_eq_157():
+    """Rows 4-7 of the DH table (figs. 18/20) chain to the tail vector of eq. (157) in
+    frame 3, the body frame b."""
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        th4, th6, length = rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(0.3, 0.45)
+        chain = (_dh(np.pi / 2, 0, th4, 0) @ _dh(-np.pi / 2, 0, -np.pi / 2, 0)
+                 @ _dh(np.pi / 2, 0, th6, 0) @ _dh(-np.pi / 2, 0, 0, length))
+        np.testing.assert_allclose(chain[:3, 3], length * tail3d.tail_direction(th4, th6),
+                                   atol=1e-12)
+
+
 def test_parameters_come_from_the_model(model):
     p = tail3d.Tail3DParameters.from_model(model)
     assert p.body_mass == 2.0 and p.tail_mass == 0.35 and p.tail_length == 0.3

@@ -85,7 +85,7 @@ class TailReorient3DEnv(HopperEnvBase):
     | 9-11  | body angular velocity, body frame (``body_gyro``)             | rad/s |
     | 12-14 | tail pitch, tail yaw (rad), tail extension (m)                | rad, m|
     | 15-17 | their rates                                                   | rad/s, m/s |
-    | 18-20 | attitude error: rotation vector from the body to the target, body frame | rad |
+    | 18-20 | attitude error: rotation vector from the body to the target, body frame (its norm, the geodesic error, is continuous everywhere; its direction flips where the error passes pi, on the far side of the target) | rad |
     | 21    | commanded rotation angle ``target_angle``                     | rad   |
     | 22    | flight time left                                              | s     |
 
@@ -98,7 +98,8 @@ class TailReorient3DEnv(HopperEnvBase):
     - ``reward_ctrl``: ``-ctrl_cost_weight * sum((tau_i / tau_max_i)^2)``, the servo forces
       relative to their limits.
     - ``reward_joint_limit``: ``-joint_limit_weight * sum(((|q| - 0.9) / 0.1)^2)`` over the
-      tail joints within 10 % of a limit (``q`` normalised to -1..1 over the range).
+      tail hinges (pitch, yaw) within 10 % of a limit (``q`` normalised to -1..1 over the
+      range). The extension is not in it: fully out (its end stop) is a working position.
     - ``reward_terminal``: on the step that ends the flight,
       ``terminal_weight * exp(-(e / terminal_tolerance)^2)``; 0 on every other step.
 
@@ -401,7 +402,7 @@ class TailReorient3DEnv(HopperEnvBase):
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
         w = self._weights
         forces = self.data.actuator_force / self._force_limit
-        normalised = (self._tail - self._tail_mid) / self._tail_half
+        normalised = (self._tail[:2] - self._tail_mid[:2]) / self._tail_half[:2]
         final = self._steps == self.flight_steps
         return {
             "attitude": w["attitude"] * rewards.reward_geodesic(self._error) if healthy else 0.0,
