@@ -34,11 +34,11 @@ def test_one_flight_lasts_half_a_second_at_100_hz():
     env = gym.make(ENV)
     assert env.spec.max_episode_steps == env.unwrapped.flight_steps == 50
     assert env.unwrapped.dt == pytest.approx(0.01)
-    steps, terminated = _flight(env)
+    steps, terminated = _flight(env, options={"target_angle": 0.0})  # hold still: on target
     assert not terminated and len(steps) == 50 and steps[-1]["flight_over"]
     assert steps[-1]["time"] == pytest.approx(0.5)
     terminal = [s["reward_terminal"] for s in steps]
-    assert all(t == 0 for t in terminal[:-1]) and terminal[-1] > 0
+    assert all(t == 0 for t in terminal[:-1]) and terminal[-1] > 0.9 * 50.0
     # the ballistic arc ends at the start height
     assert env.unwrapped.physics.body_position()[2] == pytest.approx(1.5, abs=0.01)
 

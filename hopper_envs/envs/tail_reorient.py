@@ -101,7 +101,9 @@ class TailReorient3DEnv(HopperEnvBase):
       tail hinges (pitch, yaw) within 10 % of a limit (``q`` normalised to -1..1 over the
       range). The extension is not in it: fully out (its end stop) is a working position.
     - ``reward_terminal``: on the step that ends the flight,
-      ``terminal_weight * exp(-(e / terminal_tolerance)^2)``; 0 on every other step.
+      ``terminal_weight * exp(-(e / terminal_tolerance)^2)``; 0 on every other step. The
+      task is graded on the final error, so this term outweighs the dense one near the
+      target (at 1 degree it still pays 2/3 of its weight, at 5 degrees almost nothing).
 
     ## Starting State
 
@@ -144,8 +146,8 @@ class TailReorient3DEnv(HopperEnvBase):
     | ``attitude_weight``       | float | 1.0         | weight of ``reward_attitude`` |
     | ``ctrl_cost_weight``      | float | 0.05        | weight of the control cost |
     | ``joint_limit_weight``    | float | 1.0         | weight of the joint-limit cost |
-    | ``terminal_weight``       | float | 20.0        | weight of ``reward_terminal`` |
-    | ``terminal_tolerance``    | float | 0.05        | width of the terminal reward, rad |
+    | ``terminal_weight``       | float | 50.0        | weight of ``reward_terminal`` |
+    | ``terminal_tolerance``    | float | 0.03        | width of the terminal reward, rad (1.7 deg) |
     | ``reset_noise_scale``     | float | 0.01        | half-width of the tail-joint reset noise |
     | ``render_mode``, ``width``, ``height`` | | | as in ``VerticalHop-v0`` |
     | ``camera_name``           | str   | ``"track"`` | ``track`` (follows the robot) or ``fixed`` |
@@ -181,8 +183,8 @@ class TailReorient3DEnv(HopperEnvBase):
         attitude_weight: float = 1.0,
         ctrl_cost_weight: float = 0.05,
         joint_limit_weight: float = 1.0,
-        terminal_weight: float = 20.0,
-        terminal_tolerance: float = 0.05,
+        terminal_weight: float = 50.0,
+        terminal_tolerance: float = 0.03,
         reset_noise_scale: float = 0.01,
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,

@@ -35,12 +35,13 @@ hopper_envs/ForwardHop-v0:
 
 hopper_envs/TailReorient3D-v0:
   <<: *default
-  # 0.5 s flights at 100 Hz (50 steps) with a terminal reward: 0.99 sees the whole flight.
-  # The residual's scale is small: the baseline reaches about 1 degree, the residual tunes.
+  # 0.5 s flights at 100 Hz (50 steps) ending in the terminal reward: 0.995 carries it
+  # back to the start of the flight (0.78 after 50 steps). The residual's scale is small:
+  # the baseline ends about 1 degree off, the residual fine-tunes (0.05 = 0.12 rad of tail).
   n_timesteps: 600000
   n_envs: 8
   n_steps: 256
   batch_size: 256
-  gamma: 0.99
-  policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  gamma: 0.995
+  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   residual_scale: 0.05
