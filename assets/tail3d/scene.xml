@@ -18,7 +18,6 @@
 
   <worldbody>
     <light name="top" pos="0 0 4" dir="0 0 -1" directional="true"/>
-    <camera name="track" pos="1.2 -1.2 0.6" xyaxes="1 1 0 -0.3 0.3 1" mode="trackcom"/>
     <camera name="fixed" pos="0 -2.5 1.6" xyaxes="1 0 0 0 0 1"/>
     <!-- visual floor only: contacts are disabled in the model -->
     <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="0"

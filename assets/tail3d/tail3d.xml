@@ -42,6 +42,8 @@
       <geom name="body" type="box" size="0.06 0.06 0.12" mass="2.0" rgba="0.55 0.6 0.7 1"/>
       <geom name="nose" type="sphere" pos="0 0 -0.12" size="0.02" rgba="0.9 0.3 0.2 1"/>
       <site name="body" size="0.01"/>
+      <!-- follows the robot's centre of mass, world-aligned -->
+      <camera name="track" pos="1.0 -1.0 0.3" xyaxes="1 1 0 -0.15 0.15 1" mode="trackcom"/>
       <!-- the tail pivot on the body's axis at d5 from its centre of mass (eq. (157)) -->
       <body name="tail" pos="0 0 0">
         <joint name="tail_pitch" class="tail_hinge" axis="0 -1 0"/>

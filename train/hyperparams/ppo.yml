@@ -43,5 +43,5 @@ hopper_envs/TailReorient3D-v0:
   n_steps: 256
   batch_size: 256
   gamma: 0.995
-  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  policy_kwargs: "dict(log_std_init=-2.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   residual_scale: 0.05
