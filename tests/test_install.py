@@ -1,5 +1,6 @@
 """A non-editable install (a wheel in a fresh venv, outside the repo) can gym.make every env."""
 
+import os
 import subprocess
 import sys
 import venv
@@ -33,7 +34,10 @@ def test_wheel_ships_the_models(tmp_path):
                    check=True, timeout=600)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
+    # a PYTHONPATH pointing at a checkout (as when the suite runs from one) would shadow
+    # the installed wheel: the check runs without it
+    clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     done = subprocess.run([str(python), "-c", CHECK], cwd=elsewhere, capture_output=True,
-                          text=True, timeout=300)
+                          text=True, timeout=300, env=clean)
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.startswith("ok")
