@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 
 from hopper_envs import rewards
+from hopper_envs.analytic.tail3d import tail_from_motor
 from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, check_nonnegative,
                                    check_positive)
 from hopper_envs.physics.tail3d import Tail3DPhysics
@@ -322,8 +323,6 @@ class TailReorient3DEnv(HopperEnvBase):
         return super().step(np.array([pitch / half[0], yaw / half[1], clipped[2]]))
 
     def _tail_from_motor_action(self, action) -> tuple[float, float]:
-        from hopper_envs.analytic.tail3d import tail_from_motor
-
         half = self.physics.tail_range[:2, 1]
         pitch, yaw = tail_from_motor(action[0] * half[0], action[1] * half[1],
                                      self._mechanism_ratio)
