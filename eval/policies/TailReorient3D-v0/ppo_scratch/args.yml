@@ -1,0 +1,16 @@
+env: hopper_envs/TailReorient3D-v0
+algo: ppo
+residual: false
+seed: 0
+timesteps: null
+n_envs: null
+resume: null
+log_dir: runs
+run_name: tail3d_ppo_scratch
+checkpoint_freq: 50000
+eval_freq: 25000
+eval_episodes: 20
+keep_checkpoints: 2
+progress_bar: false
+verbose: 0
+threads: 1
