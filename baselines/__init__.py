@@ -10,6 +10,7 @@ from baselines.energy_pumping import EnergyPumpingController, EnergyPumpingGains
 from baselines.flip import FlipController, FlipGains
 from baselines.hzd.controller import HZDController, HZDGains
 from baselines.raibert import RaibertController, RaibertGains
+from baselines.tail3d import Tail3DController, Tail3DGains
 
 _BASELINES = {
     "hopper_envs/VerticalHop-v0": EnergyPumpingController,
@@ -17,6 +18,7 @@ _BASELINES = {
     "hopper_envs/FrontFlip-v0": FlipController,
     "hopper_envs/BipedWalkHZD-v0": HZDController,
     "hopper_envs/BipedWalkHZDPerturbed-v0": HZDController,
+    "hopper_envs/TailReorient3D-v0": Tail3DController,
 }
 
 
@@ -31,4 +33,5 @@ def make_baseline(env_id: str, env):
 
 
 __all__ = ["EnergyPumpingController", "EnergyPumpingGains", "FlipController", "FlipGains",
-           "HZDController", "HZDGains", "RaibertController", "RaibertGains", "make_baseline"]
+           "HZDController", "HZDGains", "RaibertController", "RaibertGains",
+           "Tail3DController", "Tail3DGains", "make_baseline"]

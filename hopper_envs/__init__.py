@@ -16,6 +16,7 @@ _ENVS = {
     "hopper_envs/VerticalHop-v0": ("hopper_envs.envs.tailed_hopper:VerticalHopEnv", 5000),
     "hopper_envs/ForwardHop-v0": ("hopper_envs.envs.tailed_hopper:ForwardHopEnv", 5000),
     "hopper_envs/FrontFlip-v0": ("hopper_envs.envs.tailed_hopper:FrontFlipEnv", 2500),
+    "hopper_envs/TailReorient3D-v0": ("hopper_envs.envs.tail_reorient:TailReorient3DEnv", 50),
     "hopper_envs/BipedWalkHZD-v0": ("hopper_envs.envs.biped:BipedWalkHZDEnv", 5000),
     "hopper_envs/BipedWalkHZDPerturbed-v0": (
         "hopper_envs.envs.biped:BipedWalkHZDPerturbedEnv", 5000),

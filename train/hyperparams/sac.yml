@@ -35,3 +35,6 @@ hopper_envs/BipedWalkHZDPerturbed-v0:
   <<: *default
   gamma: 0.995
   residual_scale: 0.2
+
+hopper_envs/TailReorient3D-v0:
+  <<: *default
