@@ -43,7 +43,7 @@ class RerunRecorder:
         self.rr, self.every, self._n = rr, every, 0
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.stream = rr.RecordingStream(application_id=f"hopper_envs/{env_id}")
+        self.stream = rr.RecordingStream(application_id=env_id)
         self.stream.save(str(self.path))
 
     def __call__(self, env, observation, info) -> None:
