@@ -32,6 +32,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from baselines.raibert import RaibertController, RaibertGains
@@ -98,8 +99,6 @@ class FlipController:
     def _inertias(env) -> tuple[float, float]:
         """Pitch inertias about the COM at the standing pose, tail extended and retracted
         (computed on a scratch copy of the data)."""
-        import mujoco
-
         data = mujoco.MjData(env.model)
         mujoco.mj_resetDataKeyframe(env.model, data, env.model.key("stand").id)
         physics = type(env.physics)(env.model, data)

@@ -43,6 +43,19 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
         self.hops.start(self.physics)
         self._snapshot = self.physics.hop_state() + (
             self.physics.energy_apex_estimate() - self.hops.standing_height,)
+        self._refresh_nominal_stance()
+
+    def _refresh_nominal_stance(self) -> None:
+        """The stance time pi / omega of the sprung mass on the leg spring, s (re-read
+        after the model's mass or stiffness changed)."""
+        p = self.physics
+        self._nominal_stance = math.pi * math.sqrt(p.sprung_mass() / p.leg_stiffness())
+
+    @property
+    def stance_estimate(self) -> float:
+        """Duration of the latest stance, s (pi / omega before the first one)."""
+        stance = self.hops.stance_duration
+        return self._nominal_stance if math.isnan(stance) else stance
 
     def _task_state(self) -> dict[str, Any]:
         return {"command": self.command, "hops": self.hops, "obs": self._obs,
@@ -448,6 +461,7 @@ class ForwardHopEnv(TailedHopperEnv):
         if self._dr_ranges.enabled:
             self._randomizer.apply(self.data, self._dr_draw)
             self.physics.refresh_constants()
+            self._refresh_nominal_stance()
         self._dr_info = self._randomizer.info(self._dr_draw)
 
     def _update_task(self) -> None:
@@ -458,19 +472,10 @@ class ForwardHopEnv(TailedHopperEnv):
         self._planar = self.physics.planar_state()
         self._speed_average += self._speed_blend * (self._planar[0] - self._speed_average)
         self._fallen = self._check_fallen()
-        stance = self.hops.stance_duration
-        self._stance_estimate = stance if stance == stance else self._nominal_stance
-
-    @property
-    def stance_estimate(self) -> float:
-        """Duration of the latest stance, s (pi / omega before the first one)."""
-        return self._stance_estimate
 
     def _refresh_constants(self) -> None:
-        """Constants of the hot path: the speed filter's blend and the nominal stance time."""
-        p = self.physics
+        """Constant of the hot path: the speed filter's blend."""
         self._speed_blend = min(1.0, self.dt / self._speed_filter_time)
-        self._nominal_stance = math.pi * math.sqrt(p.sprung_mass() / p.leg_stiffness())
 
     # -- observation, reward, termination ------------------------------------------------
     def _get_obs(self) -> np.ndarray:
@@ -478,7 +483,7 @@ class ForwardHopEnv(TailedHopperEnv):
         _, pitch, pitch_rate, hip, hip_rate = self._planar
         return np.array([z, self._speed_average, z_dot, pitch, pitch_rate, hip, hip_rate,
                          deflection, rate,
-                         tail, tail_rate, 1.0 if contact else 0.0, self._stance_estimate,
+                         tail, tail_rate, 1.0 if contact else 0.0, self.stance_estimate,
                          self.command["target_speed"]])
 
     def is_fallen(self) -> bool:
@@ -511,7 +516,7 @@ class ForwardHopEnv(TailedHopperEnv):
         return {
             "phase": hops.phase,
             "hop_count": hops.hop_count,
-            "stance_duration": self._stance_estimate,
+            "stance_duration": self.stance_estimate,
             "x_position": self.physics.torso_x(),
             "forward_speed": self._planar[0],
             "forward_speed_filtered": self._speed_average,
@@ -703,7 +708,6 @@ class FrontFlipEnv(TailedHopperEnv):
     def _init_task(self, command: dict[str, float] | None = None) -> None:
         super()._init_task(command)
         p = self.physics
-        self._nominal_stance = math.pi * math.sqrt(p.sprung_mass() / p.leg_stiffness())
         self.flip = FlipTracker(landing_tolerance=self._landing_tolerance)
         self.flip.start(p.body_pitch(), not p.foot_in_contact())
         self._gained = 0.0
@@ -737,12 +741,6 @@ class FrontFlipEnv(TailedHopperEnv):
                                             self.hops.apex_event)
         self._upright_error = upright_error(pitch)
         self._fallen = self._check_fallen()
-
-    @property
-    def stance_estimate(self) -> float:
-        """Duration of the latest stance, s (pi / omega before the first one)."""
-        stance = self.hops.stance_duration
-        return stance if stance == stance else self._nominal_stance
 
     # -- observation, reward, termination ------------------------------------------------
     def _get_obs(self) -> np.ndarray:

@@ -11,6 +11,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from hopper_envs.analytic.flip import pitch_inertia
+
 GRAVITY = 9.81  # m/s^2, matches the MuJoCo default option gravity
 
 
@@ -228,8 +230,6 @@ class TailedHopperPhysics:
         """Pitch inertia of the whole robot about its centre of mass with the joints held,
         kg m^2, in the current configuration (``hopper_envs.analytic.flip.pitch_inertia``).
         Needs the ``rootx``, ``rootz`` and ``rooty`` joints."""
-        from hopper_envs.analytic.flip import pitch_inertia
-
         return pitch_inertia(self.model, self.data, self._v_rooty, self._v_rootx,
                              self._v_rootz)
 
