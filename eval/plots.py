@@ -17,6 +17,14 @@ def _pyplot():
     return plt
 
 
+def _save(plt, fig, path: Path) -> Path:
+    """Lay out, write (PNG, 110 dpi) and close ``fig``; return ``path``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     """Apex height per hop against the command; spring phase portrait with the predicted
     limit cycle (the document's fig. 13)."""
@@ -40,11 +48,7 @@ def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         ax.axvline(2.0, color="k", lw=0.6, ls=":")
         ax.set(title=f"{name}: apex per hop (dashed: command)", xlabel="time (s)",
                ylabel="apex above standing (m)")
-    fig.tight_layout()
-    path = out_dir / "apex_per_hop.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "apex_per_hop.png"))
 
     u = env.unwrapped
     controller = EnergyPumpingController(u)
@@ -70,11 +74,7 @@ def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         ax.set(title=f"{name}: stance phase portrait", xlabel="x1 = l - l0 + mg/k (m)",
                ylabel="x2 = l_dot / omega (m)")
         ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    path = out_dir / "phase_portrait.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "phase_portrait.png"))
     return written
 
 
@@ -100,11 +100,7 @@ def forward_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         axes[0, col].set(title=f"{name}: forward speed, 0.5 s average (dashed: command)",
                          ylabel="m/s")
         axes[1, col].set(title=f"{name}: body pitch", xlabel="time (s)", ylabel="rad")
-    fig.tight_layout()
-    path = out_dir / "speed_and_pitch.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "speed_and_pitch.png"))
     strip = filmstrip(results, out_dir / "filmstrip.png")
     if strip is not None:
         written.append(strip)
@@ -153,10 +149,7 @@ def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
         ax.imshow(image)
         ax.axis("off")
     fig.suptitle(f"{name}: seed {ep.seed}, command {ep.options}, {caption}", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Path | None:
@@ -185,11 +178,8 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
                yscale="log")
     ax_ret.legend()
     ax_met.legend()
-    fig.tight_layout()
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out_path, dpi=110)
-    plt.close(fig)
-    return out_path
+    return _save(plt, fig, out_path)
 
 
 def _flip_flight(ep) -> tuple[int, int] | None:
@@ -238,11 +228,7 @@ def front_flip(results: dict[str, list], out_dir: Path, env) -> list[Path]:
                ylabel="pitch change (deg)")
         ax_r.set(title="tail retraction", xlabel="time from the flip take-off (s)",
                  ylabel="mm")
-    fig.tight_layout()
-    path = out_dir / "pitch_through_flip.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "pitch_through_flip.png"))
 
     fig, axes = plt.subplots(1, len(results), figsize=(5.5 * len(results), 3.8),
                              squeeze=False, sharey=True)
@@ -255,11 +241,7 @@ def front_flip(results: dict[str, list], out_dir: Path, env) -> list[Path]:
                 ax.plot(t, h, ".-", color=cmap(i / max(1, len(episodes) - 1)), lw=0.6, ms=3)
         ax.set(title=f"{name}: apex per hop", xlabel="time (s)",
                ylabel="apex above standing (m)")
-    fig.tight_layout()
-    path = out_dir / "hop_height_per_hop.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "hop_height_per_hop.png"))
 
     def flipped(episodes):
         return next((e for e in episodes if _flip_flight(e) is not None), None)
@@ -332,11 +314,7 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
                      f"t = {start * dt:.1f}-{min(len(obs), start + span) * dt:.1f} s "
                      "every 0.2 s",
                xlabel="x (m)", ylabel="z (m)")
-    fig.tight_layout()
-    path = out_dir / "filmstrip.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "filmstrip.png"))
 
     model = RabbitModel()
     fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 4.2), squeeze=False)
@@ -353,11 +331,7 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         ax.set(title=f"{name}: limit cycle, command {ep.options['target_speed']:.2f} m/s",
                xlabel="theta (rad)", ylabel="theta_dot (rad/s)")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = out_dir / "limit_cycle.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "limit_cycle.png"))
 
     labels = ("hip_s", "knee_s", "hip_w", "knee_w")
     fig, axes = plt.subplots(len(names), 4, figsize=(16, 2.8 * len(names)), squeeze=False)
@@ -380,11 +354,7 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
             ax.set(title=f"{name}: {labels[col]} (H0 q row {col})", xlabel="time (s)",
                    ylabel="rad")
         axes[row, 0].legend(fontsize=7)
-    fig.tight_layout()
-    path = out_dir / "bezier_tracking.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "bezier_tracking.png"))
     return written
 
 
@@ -406,11 +376,7 @@ def tail_reorient_3d(results: dict[str, list], out_dir: Path, env) -> list[Path]
         ax.axhline(5.0, color="k", lw=0.6, ls="--")
         ax.set(title=f"{name}: attitude error (colour: command angle)", xlabel="time (s)",
                ylabel="geodesic error (deg)", yscale="log")
-    fig.tight_layout()
-    path = out_dir / "attitude_error.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "attitude_error.png"))
 
     fig, axes = plt.subplots(3, len(results), figsize=(5.5 * len(results), 7), squeeze=False,
                              sharex=True)
@@ -424,11 +390,7 @@ def tail_reorient_3d(results: dict[str, list], out_dir: Path, env) -> list[Path]
         axes[1, col].set(title=f"{name}: tail yaw", ylabel="rad")
         axes[2, col].set(title=f"{name}: tail extension", ylabel="m", xlabel="time (s)")
         axes[0, col].legend(fontsize=7)
-    fig.tight_layout()
-    path = out_dir / "tail_joints.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(_save(plt, fig, out_dir / "tail_joints.png"))
     return written
 
 
