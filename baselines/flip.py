@@ -44,6 +44,17 @@ PUMP, ARMED, FLIP_STANCE, FLIGHT_FLIP, LANDING, HOP_ON = (
     "pump", "armed", "flip_stance", "flight", "landing", "hop_on")
 
 
+def pitch_inertia_at(env, retraction: float) -> float:
+    """Pitch inertia about the COM at the standing pose with the tail retracted by
+    ``retraction`` (m), kg m^2 (computed on a scratch copy of the data)."""
+    model = env.model
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("stand").id)
+    data.qpos[model.jnt_qposadr[model.joint("tail_slide").id]] = retraction
+    mujoco.mj_forward(model, data)
+    return type(env.physics)(model, data).pitch_inertia()
+
+
 @dataclass(frozen=True)
 class FlipGains:
     """Frozen controller gains (units in the comments)."""
@@ -91,23 +102,10 @@ class FlipController:
         self._hip, self._tail, self._slide = (names.index(n)
                                               for n in ("hip", "tail", "tail_slide"))
         self.travel = float(env.model.jnt_range[env.model.joint("tail_slide").id][1])  # m
-        self.inertia_stance, self.inertia_flight = self._inertias(env)  # kg m^2
+        self.inertia_stance = pitch_inertia_at(env, 0.0)  # kg m^2, tail extended
+        self.inertia_flight = pitch_inertia_at(env, self.travel)  # kg m^2, retracted
         self.thrust_time = 0.5 * env.stance_estimate  # s, T_thrust
         self.reset()
-
-    @staticmethod
-    def _inertias(env) -> tuple[float, float]:
-        """Pitch inertias about the COM at the standing pose, tail extended and retracted
-        (computed on a scratch copy of the data)."""
-        data = mujoco.MjData(env.model)
-        mujoco.mj_resetDataKeyframe(env.model, data, env.model.key("stand").id)
-        physics = type(env.physics)(env.model, data)
-        mujoco.mj_forward(env.model, data)
-        stance = physics.pitch_inertia()
-        slide = env.model.joint("tail_slide")
-        data.qpos[env.model.jnt_qposadr[slide.id]] = env.model.jnt_range[slide.id][1]
-        mujoco.mj_forward(env.model, data)
-        return stance, physics.pitch_inertia()
 
     def reset(self) -> None:
         """Back to pumping (call at every env reset)."""
