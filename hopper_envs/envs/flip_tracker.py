@@ -49,7 +49,6 @@ class FlipTracker:
     takeoff_pitch: float = 0.0
     flight_rotation: float = 0.0
     max_rotation: float = 0.0
-    progress: float = 0.0
     landing_state: str = PENDING
     landing_error: float = 0.0
     landing_event: bool = False
@@ -59,6 +58,11 @@ class FlipTracker:
     def start(self, pitch: float, in_flight: bool) -> None:
         """Initialise from the state at reset."""
         self.in_flight, self.takeoff_pitch = in_flight, pitch
+
+    @property
+    def progress(self) -> float:
+        """``min(max_rotation, 2 pi)``: the ratchet the rotation reward pays on, rad."""
+        return min(self.max_rotation, TWO_PI)
 
     @property
     def success(self) -> bool:
@@ -77,9 +81,9 @@ class FlipTracker:
         if in_flight:
             self.flight_rotation = pitch - self.takeoff_pitch
             if self.flight_rotation > self.max_rotation:
+                before = self.progress
                 self.max_rotation = self.flight_rotation
-                progress = min(self.max_rotation, TWO_PI)
-                gained, self.progress = progress - self.progress, progress
+                gained = self.progress - before
         elif self.in_flight and self.landing_state == PENDING \
                 and self.flight_rotation >= self.min_rotation:  # touchdown after a flip
             self.landing_event = True
