@@ -1,8 +1,10 @@
 """A non-editable install (a wheel in a fresh venv, outside the repo) can gym.make every env."""
 
 import os
+import site
 import subprocess
 import sys
+import sysconfig
 import venv
 from pathlib import Path
 
@@ -23,15 +25,38 @@ print("ok", len(hopper_envs.ENV_IDS))
 """
 
 
+def _running_site_packages() -> list[str]:
+    """The site-packages folders of the interpreter running the tests (a venv's own, or the
+    system's), where the dependencies were installed."""
+    paths = [*site.getsitepackages(), sysconfig.get_paths()["purelib"],
+             sysconfig.get_paths()["platlib"]]
+    return list(dict.fromkeys(p for p in paths if Path(p).is_dir()))
+
+
+def _see_running_site_packages(python: Path) -> None:
+    """Let the fresh venv of ``python`` import the running interpreter's packages.
+
+    ``system_site_packages=True`` is not that: inside a venv it points at the base
+    interpreter, not at the venv the tests run in. A ``.pth`` file appends the folders after
+    the new venv's own site-packages, so the wheel installed there wins; the ``.pth`` files
+    of those folders (the source checkout's editable install among them) are not processed.
+    """
+    inner = subprocess.run([str(python), "-c", "import sysconfig; "
+                            "print(sysconfig.get_paths()['purelib'])"],
+                           check=True, capture_output=True, text=True).stdout.strip()
+    Path(inner, "_running_site_packages.pth").write_text(
+        "".join(f"{p}\n" for p in _running_site_packages()))
+
+
 def test_wheel_ships_the_models(tmp_path):
     dist = tmp_path / "dist"
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist),
                     str(ROOT)], check=True, timeout=600)
     wheel = next(dist.glob("hopper_envs-*.whl"))
     env_dir = tmp_path / "venv"
-    # dependencies come from the running interpreter; the package itself from the wheel
-    venv.EnvBuilder(system_site_packages=True, with_pip=True).create(env_dir)
+    venv.EnvBuilder(with_pip=True).create(env_dir)
     python = env_dir / "bin" / "python"
+    _see_running_site_packages(python)
     subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
                    check=True, timeout=600)
     elsewhere = tmp_path / "elsewhere"
