@@ -1,7 +1,8 @@
 """Analytic controllers of the source documents: baseline policies and residual bases.
 
 No torch or stable-baselines3 imports here. ``make_baseline(env_id, env)`` returns the
-baseline controller for an environment id.
+baseline controller for an environment id; ``BaselineResidual(env, scale)`` wraps an env in
+the residual on its own baseline.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from baselines.energy_pumping import EnergyPumpingController, EnergyPumpingGains
 from baselines.flip import FlipController, FlipGains
 from baselines.hzd.controller import HZDController, HZDGains
 from baselines.raibert import RaibertController, RaibertGains
+from baselines.residual import BaselineResidual
 from baselines.tail3d import Tail3DController, Tail3DGains
 
 _BASELINES = {
@@ -32,6 +34,6 @@ def make_baseline(env_id: str, env):
     return factory(env)
 
 
-__all__ = ["EnergyPumpingController", "EnergyPumpingGains", "FlipController", "FlipGains",
-           "HZDController", "HZDGains", "RaibertController", "RaibertGains",
-           "Tail3DController", "Tail3DGains", "make_baseline"]
+__all__ = ["BaselineResidual", "EnergyPumpingController", "EnergyPumpingGains",
+           "FlipController", "FlipGains", "HZDController", "HZDGains", "RaibertController",
+           "RaibertGains", "Tail3DController", "Tail3DGains", "make_baseline"]

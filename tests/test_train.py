@@ -83,3 +83,51 @@ def test_hyperparams_are_keyed_by_env_id():
         assert block["policy"] == "MlpPolicy" and block["n_timesteps"] > 0
     with pytest.raises(SystemExit, match="no entry"):
         load_hyperparams("ppo", "hopper_envs/Nope-v0")
+
+
+def _run(*args, timeout=120):
+    return subprocess.run([sys.executable, "-m", "train", "--env", ENV, *args,
+                           "--no-progress-bar"], capture_output=True, text=True,
+                          timeout=timeout, cwd=Path(__file__).resolve().parents[1])
+
+
+def test_resume_of_a_missing_or_foreign_folder_names_it_in_one_line(tmp_path):
+    missing = tmp_path / "missing" / "run"
+    done = _run("--algo", "ppo", "--resume", str(missing))
+    assert done.returncode != 0 and "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        f"python -m train: error: --resume {missing}: no such run folder"]
+    assert not missing.parent.exists()  # nothing written
+    (tmp_path / "other").mkdir()
+    done = _run("--algo", "ppo", "--resume", str(tmp_path / "other"))
+    assert done.returncode != 0 and "Traceback" not in done.stderr
+    assert "--resume" in done.stderr and "not a run folder" in done.stderr
+    assert list((tmp_path / "other").iterdir()) == []
+
+
+def test_resume_passes_over_an_unreadable_newest_checkpoint(tmp_path):
+    _train(tmp_path, "--algo", "ppo", "--run-name", "run", "--timesteps", "1024")
+    run = tmp_path / "run"
+    older, newest = runs.complete_checkpoints(run)[1], runs.complete_checkpoints(run)[0]
+    assert int(newest.name.split("_")[1]) > int(older.name.split("_")[1])
+    model = newest / "model.zip"
+    model.write_bytes(model.read_bytes()[:100])  # as a full disk leaves it: marked complete
+    config = yaml.safe_load((run / "config.yml").read_text())
+    config["n_timesteps"] = 2048
+    (run / "config.yml").write_text(yaml.safe_dump(config))
+    done = _train(tmp_path, "--algo", "ppo", "--resume", str(run))
+    assert f"checkpoint {newest.name} does not load" in done.stderr
+    assert f"resuming from {older.name}" in done.stderr
+    assert "Traceback" not in done.stderr
+    resumed = runs.newest_checkpoint(run)
+    assert int(resumed.name.split("_")[1]) >= 2048
+    assert runs.load_policy(resumed / "model.zip").model.num_timesteps >= 2048
+
+    # when no checkpoint loads, one line says so and the run folder is left as it was
+    for checkpoint in runs.complete_checkpoints(run):
+        (checkpoint / "model.zip").write_bytes(b"not a zip")
+    before = sorted(p.relative_to(run) for p in run.rglob("*"))
+    done = _run("--algo", "ppo", "--resume", str(run))
+    assert done.returncode != 0 and "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines()[-1].endswith("complete checkpoints loads")
+    assert sorted(p.relative_to(run) for p in run.rglob("*")) == before

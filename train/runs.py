@@ -25,19 +25,16 @@ import gymnasium as gym
 import numpy as np
 
 import hopper_envs  # noqa: F401  (registers the environments)
-from baselines import make_baseline
-from hopper_envs.wrappers import ResidualWrapper
+from baselines.residual import BaselineResidual
 
 COMPLETE = "COMPLETE"
 
 
 def make_env(env_id: str, env_kwargs: dict | None = None, residual: bool = False,
              residual_scale: float = 0.0, **make_kwargs) -> gym.Env:
-    """``gym.make`` the env, wrapped in the baseline residual when ``residual``."""
+    """``gym.make`` the env, wrapped in the residual on its baseline when ``residual``."""
     env = gym.make(env_id, **(env_kwargs or {}), **make_kwargs)
-    if residual:
-        env = ResidualWrapper(env, make_baseline(env_id, env.unwrapped), residual_scale)
-    return env
+    return BaselineResidual(env, residual_scale) if residual else env
 
 
 def write_checkpoint(folder: Path, step: int, model, vec_normalize, replay_buffer: bool) -> Path:
@@ -58,12 +55,26 @@ def write_checkpoint(folder: Path, step: int, model, vec_normalize, replay_buffe
     return final
 
 
-def newest_checkpoint(run_dir: Path) -> Path | None:
-    """The newest complete checkpoint folder of ``run_dir``, or None."""
+def complete_checkpoints(run_dir: Path) -> list[Path]:
+    """The complete checkpoint folders of ``run_dir``, newest first."""
     folder = Path(run_dir) / "checkpoints"
     done = [p for p in folder.glob("step_*") if (p / COMPLETE).is_file()] \
         if folder.is_dir() else []
-    return max(done, key=lambda p: int(p.name.split("_")[1])) if done else None
+    return sorted(done, key=lambda p: int(p.name.split("_")[1]), reverse=True)
+
+
+def newest_checkpoint(run_dir: Path) -> Path | None:
+    """The newest complete checkpoint folder of ``run_dir``, or None."""
+    done = complete_checkpoints(run_dir)
+    return done[0] if done else None
+
+
+def run_folder_of(path: Path) -> Path | None:
+    """The run folder (the one with ``run.json``) that holds ``path``: the path itself, or
+    the folder of a model inside it (``final/``, ``best/``, ``checkpoints/step_N/``)."""
+    path = Path(path).resolve()
+    folders = [path, *path.parents] if path.is_dir() else list(path.parents)
+    return next((folder for folder in folders[:3] if (folder / "run.json").is_file()), None)
 
 
 def prune_checkpoints(run_dir: Path, keep: int) -> None:
@@ -85,6 +96,8 @@ class LoadedPolicy:
     clip_obs: float
     epsilon: float
     meta: dict
+    run_dir: Path | None = None  #: the run folder the model belongs to
+    folder: Path | None = None  #: the folder of the model (``final``, ``checkpoints/step_N``)
 
     def normalize(self, observation: np.ndarray) -> np.ndarray:
         if self.obs_mean is None:
@@ -103,37 +116,50 @@ class LoadedPolicy:
 
 
 def load_policy(path: str | Path, subdir: str = "final") -> LoadedPolicy:
-    """Load a run folder (its ``final`` model by default) or a ``model.zip`` inside one."""
+    """Load a run folder (its ``final`` model by default), a model folder inside one
+    (``best``, ``checkpoints/step_N``) or a ``model.zip`` anywhere in it.
+
+    Raises ``FileNotFoundError`` when ``path`` is none of these and ``ValueError`` when the
+    model or its normalisation statistics do not load (e.g. a truncated file); both name
+    ``path``.
+    """
     import pickle
 
     from stable_baselines3 import PPO, SAC
 
     path = Path(path)
+    run_dir = run_folder_of(path) if path.exists() else None
+    if run_dir is None:
+        what = "no run.json in it or the folders above" if path.exists() else "no such file"
+        raise FileNotFoundError(f"policy={str(path)!r}: not a run folder, a model folder or "
+                                f"a model .zip of one ({what})")
     if path.is_dir():
-        run_dir = path
-        folder = path / subdir if (path / subdir).is_dir() else path
-    elif path.suffix == ".zip" and path.is_file():
-        folder = path.parent
-        run_dir = folder if (folder / "run.json").is_file() else folder.parent
+        folder = path / subdir if path.resolve() == run_dir and (path / subdir).is_dir() \
+            else path
+        zip_file = next((folder / n for n in ("model.zip", "best_model.zip")
+                         if (folder / n).is_file()), None)
     else:
-        raise FileNotFoundError(f"policy={str(path)!r}: not a run folder or a model .zip")
-    meta_file = run_dir / "run.json"
-    if not meta_file.is_file():
-        raise FileNotFoundError(f"policy={str(path)!r}: no run.json in {run_dir}")
-    meta = json.loads(meta_file.read_text())
-    algo = {"ppo": PPO, "sac": SAC}[meta["algo"]]
-    zip_file = path if path.suffix == ".zip" else next(
-        (folder / n for n in ("model.zip", "best_model.zip") if (folder / n).is_file()), None)
+        folder, zip_file = path.parent, path
     if zip_file is None:
         raise FileNotFoundError(f"policy={str(path)!r}: no model.zip in {folder}")
-    model = algo.load(zip_file, device="cpu")
+    meta = json.loads((run_dir / "run.json").read_text())
+    algo = {"ppo": PPO, "sac": SAC}[meta["algo"]]
+    try:
+        model = algo.load(zip_file, device="cpu")
+    except Exception as exc:  # SB3 raises what zipfile, torch or pickle raise
+        raise ValueError(f"policy={str(path)!r}: {zip_file} does not load "
+                         f"({type(exc).__name__}: {exc})") from exc
     mean = var = None
     clip_obs, epsilon = 10.0, 1e-8
     stats = folder / "vecnormalize.pkl"
     if stats.is_file():
-        with open(stats, "rb") as f:
-            vec = pickle.load(f)
+        try:
+            with open(stats, "rb") as f:
+                vec = pickle.load(f)
+        except Exception as exc:
+            raise ValueError(f"policy={str(path)!r}: {stats} does not load "
+                             f"({type(exc).__name__}: {exc})") from exc
         if vec.norm_obs:
             mean, var = vec.obs_rms.mean.copy(), vec.obs_rms.var.copy()
         clip_obs, epsilon = float(vec.clip_obs), float(vec.epsilon)
-    return LoadedPolicy(model, mean, var, clip_obs, epsilon, meta)
+    return LoadedPolicy(model, mean, var, clip_obs, epsilon, meta, run_dir, folder)

@@ -3,7 +3,8 @@
     python -m train --env hopper_envs/VerticalHop-v0 --algo ppo --residual --seed 0
 
 Hyperparameters come from ``train/hyperparams/<algo>.yml`` keyed by env id (rl-zoo
-format). Each run folder (layout in ``train/runs.py``) records ``config.yml``,
+format; ``--residual`` takes the scale and overrides of its ``residual:`` table, see
+``train/zoo.py``). Each run folder (layout in ``train/runs.py``) records ``config.yml``,
 ``args.yml``, ``command.txt`` and ``run.json``, writes atomic checkpoints with the
 VecNormalize statistics (and SAC's replay buffer), the EvalCallback's best model and
 learning curve, TensorBoard logs with every ``reward_*`` term, and the final model.
@@ -24,8 +25,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams"
-#: keys of the yml block that are ours or rl-zoo's, not the algorithm's constructor's
+from train import zoo
+
+#: keys of config.yml that are ours or rl-zoo's, not the algorithm's constructor's
+#: (``residual_scale``: the scale of a residual run, recorded with its block)
 _NON_ALGO_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "residual_scale",
                   "env_kwargs", "policy_kwargs")
 EVAL_SEED = 5000  # seed of the EvalCallback's env; eval's test seeds start at 10000
@@ -81,13 +84,20 @@ def parse_args(argv=None) -> Args:
     return args
 
 
-def load_hyperparams(algo: str, env_id: str) -> dict:
-    """The yml block for ``env_id`` (YAML anchors resolved)."""
-    table = yaml.safe_load((HYPERPARAMS / f"{algo}.yml").read_text())
-    if env_id not in table:
-        known = sorted(k for k in table if k != "default")
-        raise SystemExit(f"--env {env_id!r}: no entry in {algo}.yml; known: {known}")
-    return dict(table[env_id])
+def load_hyperparams(algo: str, env_id: str, residual: bool = False) -> dict:
+    """The yml block for ``env_id`` (YAML anchors resolved); for ``residual``, with the
+    overrides of its ``residual:`` entry and its scale as ``residual_scale``."""
+    table = zoo.read_table(algo)
+    if env_id not in zoo.env_ids(table):
+        raise SystemExit(f"--env {env_id!r}: no entry in {algo}.yml; "
+                         f"known: {sorted(zoo.env_ids(table))}")
+    if not residual:
+        return dict(table[env_id])
+    try:
+        block, scale = zoo.residual_block(table, env_id)
+    except ValueError as error:
+        raise SystemExit(f"--residual: {error} of {algo}.yml") from None
+    return {**block, "residual_scale": scale}
 
 
 def _expression(text) -> dict:
@@ -95,6 +105,59 @@ def _expression(text) -> dict:
     if isinstance(text, dict):
         return text
     return eval(text, {"__builtins__": {}}, {"dict": dict})  # noqa: S307 (trusted yml)
+
+
+def _check_run_folder(run_dir: Path) -> None:
+    """Exit with one line naming ``--resume`` unless ``run_dir`` is a run folder."""
+    if not run_dir.is_dir():
+        raise SystemExit(f"python -m train: error: --resume {run_dir}: no such run folder")
+    missing = [n for n in ("args.yml", "config.yml", "run.json") if not (run_dir / n).is_file()]
+    if missing:
+        raise SystemExit(f"python -m train: error: --resume {run_dir}: not a run folder of "
+                         f"python -m train (no {', '.join(missing)})")
+
+
+def _load_newest_checkpoint(run_dir: Path, algo_cls, venv, normalize: dict | None,
+                            replay_buffer: bool):
+    """The model of the newest complete checkpoint of ``run_dir`` that loads, and its env:
+    ``venv`` wrapped, when ``normalize`` is given, in the checkpoint's VecNormalize (a new
+    one made with ``normalize`` where the checkpoint has none).
+
+    A checkpoint marked complete can still be unreadable (a disk that filled up while it
+    was copied, a file truncated by hand): it is named on stderr, kept on disk, and the one
+    before it is tried. Exits with one line when no checkpoint loads.
+    """
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from train import runs
+
+    checkpoints = runs.complete_checkpoints(run_dir)
+    if not checkpoints:
+        raise SystemExit(f"python -m train: error: --resume {run_dir}: no complete "
+                         "checkpoint to resume from")
+    for checkpoint in checkpoints:
+        try:
+            env = venv
+            stats = checkpoint / "vecnormalize.pkl"
+            if normalize is not None and stats.is_file():
+                env = VecNormalize.load(str(stats), venv)
+                env.training = True
+            elif normalize is not None:
+                env = VecNormalize(venv, **normalize)
+            model = algo_cls.load(checkpoint / "model.zip", env=env, device="cpu",
+                                  tensorboard_log=str(run_dir / "tb"))
+            if replay_buffer and (checkpoint / "replay_buffer.pkl").is_file():
+                model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+        except Exception as exc:  # zipfile, pickle, torch and SB3 each raise their own
+            print(f"python -m train: --resume {run_dir}: checkpoint {checkpoint.name} does "
+                  f"not load ({type(exc).__name__}: {exc}); trying the one before",
+                  file=sys.stderr)
+            continue
+        if checkpoint != checkpoints[0]:
+            print(f"python -m train: resuming from {checkpoint.name}", file=sys.stderr)
+        return model, env
+    raise SystemExit(f"python -m train: error: --resume {run_dir}: none of its "
+                     f"{len(checkpoints)} complete checkpoints loads")
 
 
 def main(argv=None) -> Path:
@@ -111,6 +174,7 @@ def main(argv=None) -> Path:
     algo_cls = {"ppo": PPO, "sac": SAC}[args.algo]
     if args.resume:
         run_dir = Path(args.resume)
+        _check_run_folder(run_dir)
         saved = yaml.safe_load((run_dir / "args.yml").read_text())
         if (saved["env"], saved["algo"], saved["residual"]) != (args.env, args.algo,
                                                                 args.residual):
@@ -118,7 +182,7 @@ def main(argv=None) -> Path:
                              f"residual={saved['residual']}, not what the arguments ask")
         config = yaml.safe_load((run_dir / "config.yml").read_text())
     else:
-        config = load_hyperparams(args.algo, args.env)
+        config = load_hyperparams(args.algo, args.env, args.residual)
         if args.timesteps is not None:
             config["n_timesteps"] = args.timesteps
         if args.n_envs is not None:
@@ -154,31 +218,22 @@ def main(argv=None) -> Path:
                         vec_env_cls=DummyVecEnv)
     eval_venv = make_vec_env(eval_env_fn, n_envs=1, seed=EVAL_SEED, vec_env_cls=DummyVecEnv)
 
-    checkpoint = runs.newest_checkpoint(run_dir) if args.resume else None
-    if args.resume and checkpoint is None:
-        raise SystemExit(f"--resume {run_dir}: no complete checkpoint to resume from")
-    if normalize is not None:
-        if checkpoint is not None and (checkpoint / "vecnormalize.pkl").is_file():
-            venv = VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), venv)
-            venv.training = True
-        else:
-            venv = VecNormalize(venv, **normalize)
-        eval_venv = VecNormalize(eval_venv, training=False, norm_obs=venv.norm_obs,
-                                 norm_reward=False)
-
-    if checkpoint is not None:
-        model = algo_cls.load(checkpoint / "model.zip", env=venv, device="cpu",
-                              tensorboard_log=str(run_dir / "tb"))
-        if args.algo == "sac" and (checkpoint / "replay_buffer.pkl").is_file():
-            model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+    if args.resume:
+        model, venv = _load_newest_checkpoint(run_dir, algo_cls, venv, normalize,
+                                              replay_buffer=args.algo == "sac")
         done = model.num_timesteps
     else:
+        if normalize is not None:
+            venv = VecNormalize(venv, **normalize)
         algo_kwargs = {k: v for k, v in config.items() if k not in _NON_ALGO_KEYS}
         model = algo_cls(config["policy"], venv, seed=args.seed, device="cpu",
                          verbose=args.verbose, tensorboard_log=str(run_dir / "tb"),
                          policy_kwargs=_expression(config.get("policy_kwargs", "dict()")),
                          **algo_kwargs)
         done = 0
+    if normalize is not None:
+        eval_venv = VecNormalize(eval_venv, training=False, norm_obs=venv.norm_obs,
+                                 norm_reward=False)
 
     remaining = max(0, int(config["n_timesteps"]) - done)
     callbacks = CallbackList([

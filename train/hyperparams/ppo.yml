@@ -1,6 +1,14 @@
-# PPO hyperparameters keyed by env id (rl-baselines3-zoo format). `policy_kwargs` and
-# `normalize` are Python expressions of dict(...) as in rl-zoo; `residual_scale` is used only
-# with --residual. The same block trains residual and from-scratch policies (same budget).
+# PPO hyperparameters keyed by env id, in rl-baselines3-zoo's format: an env block holds only
+# zoo's keys (policy, n_envs, n_timesteps, normalize, policy_kwargs, env_kwargs, ...) and
+# PPO's constructor arguments; `policy_kwargs` and `normalize` are Python expressions of
+# dict(...) as in rl-zoo.
+#
+# `residual:` (env id -> mapping) holds the residual variant on the env's analytic baseline:
+# `scale` is the residual scale (required), and any other key replaces the env block's key
+# of that name for residual runs only (none does today: the same block trains residual and
+# from-scratch policies, with the same budget). Zoo reads only the block of the env id it
+# trains and ignores this table; `python -m train --residual` and the zoo configs
+# ppo_residual.py / sac_residual.py (built by train/zoo.py) read it.
 default: &default
   policy: MlpPolicy
   n_envs: 4
@@ -17,7 +25,6 @@ default: &default
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
-  residual_scale: 0.3
   env_kwargs: {}
 
 hopper_envs/VerticalHop-v0:
@@ -31,7 +38,6 @@ hopper_envs/ForwardHop-v0:
   gamma: 0.998
   n_steps: 2048
   policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
-  residual_scale: 0.2
 
 hopper_envs/FrontFlip-v0:
   <<: *default
@@ -47,7 +53,6 @@ hopper_envs/FrontFlip-v0:
   batch_size: 512
   n_epochs: 5
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
-  residual_scale: 0.1
 
 hopper_envs/BipedWalkHZD-v0:
   <<: *default
@@ -56,7 +61,6 @@ hopper_envs/BipedWalkHZD-v0:
   gamma: 0.995
   n_steps: 1024
   policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
-  residual_scale: 0.2
 
 # Trained under pushes and dynamics randomisation (the env's defaults); the shipped
 # residual and from-scratch policies use this block (600k steps: about 12 min each here).
@@ -66,17 +70,23 @@ hopper_envs/BipedWalkHZDPerturbed-v0:
   gamma: 0.995
   n_steps: 1024
   policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
-  residual_scale: 0.2
 
 hopper_envs/TailReorient3D-v0:
   <<: *default
   # 0.5 s flights at 100 Hz (50 steps) ending in the terminal reward: 0.995 carries it
-  # back to the start of the flight (0.78 after 50 steps). The residual's scale is small:
-  # the baseline ends about 1 degree off, the residual fine-tunes (0.05 = 0.12 rad of tail).
+  # back to the start of the flight (0.78 after 50 steps).
   n_timesteps: 600000
   n_envs: 8
   n_steps: 256
   batch_size: 256
   gamma: 0.995
   policy_kwargs: "dict(log_std_init=-2.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
-  residual_scale: 0.05
+
+residual:
+  hopper_envs/VerticalHop-v0: {scale: 0.3}
+  hopper_envs/ForwardHop-v0: {scale: 0.2}
+  hopper_envs/FrontFlip-v0: {scale: 0.1}
+  hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
+  hopper_envs/BipedWalkHZDPerturbed-v0: {scale: 0.2}
+  # The baseline ends about 1 degree off, the residual fine-tunes (0.05 = 0.12 rad of tail).
+  hopper_envs/TailReorient3D-v0: {scale: 0.05}

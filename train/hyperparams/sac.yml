@@ -1,4 +1,5 @@
-# SAC hyperparameters keyed by env id (rl-baselines3-zoo format); see ppo.yml.
+# SAC hyperparameters keyed by env id (rl-baselines3-zoo format) and the residual variant's
+# `residual:` table; the format is described in ppo.yml.
 default: &default
   policy: MlpPolicy
   n_envs: 1
@@ -14,7 +15,6 @@ default: &default
   gradient_steps: 1
   ent_coef: auto
   policy_kwargs: "dict(log_std_init=-2.0, net_arch=[128, 128])"
-  residual_scale: 0.3
   env_kwargs: {}
 
 hopper_envs/VerticalHop-v0:
@@ -29,12 +29,18 @@ hopper_envs/FrontFlip-v0:
 hopper_envs/BipedWalkHZD-v0:
   <<: *default
   gamma: 0.995
-  residual_scale: 0.2
 
 hopper_envs/BipedWalkHZDPerturbed-v0:
   <<: *default
   gamma: 0.995
-  residual_scale: 0.2
 
 hopper_envs/TailReorient3D-v0:
   <<: *default
+
+residual:
+  hopper_envs/VerticalHop-v0: {scale: 0.3}
+  hopper_envs/ForwardHop-v0: {scale: 0.3}
+  hopper_envs/FrontFlip-v0: {scale: 0.3}
+  hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
+  hopper_envs/BipedWalkHZDPerturbed-v0: {scale: 0.2}
+  hopper_envs/TailReorient3D-v0: {scale: 0.3}

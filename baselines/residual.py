@@ -1,0 +1,36 @@
+"""``BaselineResidual``: residual learning on the env's own analytic baseline."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+import baselines
+from hopper_envs.wrappers import ResidualWrapper
+
+
+class BaselineResidual(ResidualWrapper):
+    """``ResidualWrapper`` on the baseline of the env's id (``make_baseline``).
+
+    ``BaselineResidual(env, scale)`` is ``ResidualWrapper(env, make_baseline(env.spec.id,
+    env.unwrapped), scale)``: a wrapper that needs nothing but keyword arguments, as
+    rl-baselines3-zoo's ``env_wrapper`` builds it::
+
+        env_wrapper:
+          - baselines.residual.BaselineResidual: {scale: 0.3}
+
+    Args:
+        env: an environment of this suite made by ``gym.make`` (its spec id picks the
+            baseline), possibly wrapped already (zoo's ``Monitor``).
+        scale: residual scale, >= 0, in units of the normalised action.
+    """
+
+    def __init__(self, env: gym.Env, scale: float):
+        env_id = getattr(env.spec, "id", None)
+        if not env_id:
+            raise ValueError(f"env={env!r} has no spec id to choose its baseline by; "
+                             "make it with gym.make")
+        try:
+            controller = baselines.make_baseline(env_id, env.unwrapped)
+        except ValueError as error:
+            raise ValueError(f"env={env!r}: {error}") from None
+        super().__init__(env, controller, scale)

@@ -1,0 +1,179 @@
+"""rl-baselines3-zoo trains every env from train/hyperparams: from scratch (<algo>.yml) and as
+a residual on the env's baseline (<algo>_residual.py), read and preprocessed by zoo itself."""
+
+import inspect
+import subprocess
+import sys
+from argparse import Namespace
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hopper_envs
+from baselines import make_baseline
+from baselines.residual import BaselineResidual
+from hopper_envs.envs.tailed_hopper import VerticalHopEnv
+
+pytest.importorskip("rl_zoo3")
+from rl_zoo3.exp_manager import ExperimentManager  # noqa: E402
+from rl_zoo3.utils import (  # noqa: E402
+    ALGOS, create_test_env, get_saved_hyperparams, get_wrapper_class)
+
+from train import zoo  # noqa: E402
+from train.train import load_hyperparams  # noqa: E402
+from train.zoo import RESIDUAL_WRAPPER  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = {"scratch": "train/hyperparams/{algo}.yml",
+          "residual": "train/hyperparams/{algo}_residual.py"}
+ENV = "hopper_envs/VerticalHop-v0"
+STEPS = 40  # env steps of the wrapper checks
+
+
+def _zoo(algo: str, env_id: str, variant: str, log_folder: Path, capsys):
+    """Zoo's experiment manager and the block it reads for ``env_id`` from the variant's file."""
+    manager = ExperimentManager(Namespace(), algo, env_id, str(log_folder),
+                                config=str(ROOT / CONFIG[variant].format(algo=algo)))
+    block, _ = manager.read_hyperparameters()
+    assert "Using 'default' hyperparameters" not in capsys.readouterr().out  # the env's own
+    return manager, block
+
+
+def _random_action(env: gym.Env, rng: np.random.Generator) -> np.ndarray:
+    return rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+
+
+def _wrapped(block: dict, env_id: str, scale: float | None = None) -> gym.Env:
+    """``gym.make`` the env and apply the block's ``env_wrapper`` (with ``scale`` if given)."""
+    if scale is not None:
+        block = {**block, "env_wrapper": [{RESIDUAL_WRAPPER: {"scale": scale}}]}
+    wrapper = get_wrapper_class(block)
+    assert wrapper is not None
+    return wrapper(gym.make(env_id, **(block.get("env_kwargs") or {})))
+
+
+@pytest.mark.parametrize("variant", ["scratch", "residual"])
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("env_id", hopper_envs.ENV_IDS)
+def test_zoo_passes_the_algorithm_only_its_arguments(env_id, algo, variant, tmp_path, capsys):
+    manager, block = _zoo(algo, env_id, variant, tmp_path, capsys)
+    # zoo's own preprocessing (rl_zoo3 2.9 ExperimentManager.setup_experiment) pops its keys
+    # (n_envs, n_timesteps, normalize, env_kwargs, env_wrapper, callback, frame_stack,
+    # noise_*, ...); everything left goes to ALGOS[algo](env=, tensorboard_log=, seed=,
+    # verbose=, device=, **left), so it must be the constructor's other arguments
+    left, env_wrapper, _, _ = manager._preprocess_hyperparams(dict(block))
+    env = gym.make(env_id)
+    left = manager._preprocess_action_noise(left, {}, env)
+    env.close()
+    accepted = set(inspect.signature(ALGOS[algo].__init__).parameters) - {
+        "self", "env", "tensorboard_log", "seed", "verbose", "device"}
+    assert set(left) <= accepted, f"not {algo}'s arguments: {sorted(set(left) - accepted)}"
+    assert (env_wrapper is not None) == (variant == "residual")
+
+    if variant == "residual":
+        # the scale zoo applies is the one python -m train records, both from the yml
+        config = load_hyperparams(algo, env_id, residual=True)
+        assert block["env_wrapper"] == [{RESIDUAL_WRAPPER: {"scale": config["residual_scale"]}}]
+        assert {k: v for k, v in block.items() if k != "env_wrapper"} == \
+            {k: v for k, v in config.items() if k != "residual_scale"}
+    else:
+        assert block == load_hyperparams(algo, env_id)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("env_id", hopper_envs.ENV_IDS)
+def test_zoo_residual_wrapper_steps_and_is_the_baseline_at_scale_zero(env_id, algo, tmp_path,
+                                                                     capsys):
+    _, block = _zoo(algo, env_id, "residual", tmp_path, capsys)
+    env = _wrapped(block, env_id)
+    assert isinstance(env, BaselineResidual)
+    assert env.scale == load_hyperparams(algo, env_id, residual=True)["residual_scale"] > 0
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=0)
+    for _ in range(STEPS):
+        obs, reward, terminated, truncated, info = env.step(_random_action(env, rng))
+        assert env.observation_space.contains(obs) and np.isfinite(reward)
+        assert np.all(np.abs(info["action_total"]) <= 1)
+        if terminated or truncated:
+            break
+    env.close()
+
+    # scale 0: the wrapped env applies exactly the baseline's actions on a twin env
+    env = _wrapped(block, env_id, scale=0.0)
+    twin = gym.make(env_id, **(block.get("env_kwargs") or {}))
+    controller = make_baseline(env_id, twin.unwrapped)
+    obs, _ = env.reset(seed=1)
+    twin_obs, _ = twin.reset(seed=1)
+    controller.reset()
+    for _ in range(STEPS):
+        action = controller.act(twin.unwrapped)
+        obs, reward, terminated, truncated, info = env.step(_random_action(env, rng))
+        twin_obs, twin_reward, *_ = twin.step(action)
+        np.testing.assert_array_equal(info["action_total"], action)
+        np.testing.assert_array_equal(obs, twin_obs)
+        assert reward == twin_reward
+        if terminated or truncated:
+            break
+    env.close()
+    twin.close()
+
+
+def test_residual_table_gives_every_env_a_scale_and_its_overrides(monkeypatch):
+    for algo in ("ppo", "sac"):
+        table = zoo.read_table(algo)
+        assert set(table["residual"]) == set(zoo.env_ids(table)) == set(hopper_envs.ENV_IDS)
+        with pytest.raises(SystemExit, match="no entry"):
+            load_hyperparams(algo, "residual")
+    table = {ENV: {"gamma": 0.99, "n_steps": 8}, "residual": {ENV: {"scale": 0.1, "gamma": 0.9}}}
+    assert zoo.residual_block(table, ENV) == ({"gamma": 0.9, "n_steps": 8}, 0.1)
+    monkeypatch.setattr(zoo, "read_table", lambda algo: table)
+    assert zoo.zoo_hyperparams("ppo") == {ENV: {
+        "gamma": 0.9, "n_steps": 8, "env_wrapper": [{RESIDUAL_WRAPPER: {"scale": 0.1}}]}}
+    assert load_hyperparams("ppo", ENV, residual=True) == {
+        "gamma": 0.9, "n_steps": 8, "residual_scale": 0.1}
+    del table["residual"][ENV]
+    with pytest.raises(SystemExit, match="--residual: .*no residual scale"):
+        load_hyperparams("ppo", ENV, residual=True)
+
+
+def test_baseline_residual_refuses_an_env_it_has_no_baseline_for():
+    with pytest.raises(ValueError, match="env=.*no spec id"):
+        BaselineResidual(VerticalHopEnv(), scale=0.3)
+    with pytest.raises(ValueError, match="env=.*'Pendulum-v1' has no baseline"):
+        BaselineResidual(gym.make("Pendulum-v1"), scale=0.3)
+    with pytest.raises(ValueError, match="scale must be"):
+        BaselineResidual(gym.make(ENV), scale=-0.1)
+
+
+@pytest.mark.parametrize("algo, variant, steps", [("ppo", "residual", 2048),
+                                                  ("sac", "scratch", 1500)])
+def test_zoo_trains_saves_and_loads(tmp_path, algo, variant, steps):
+    """``python -m rl_zoo3.train`` as the README runs it (SAC: past learning_starts)."""
+    config = CONFIG[variant].format(algo=algo)
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", ENV,
+           "--gym-packages", "hopper_envs", "-conf", config, "-n", str(steps),
+           "-f", str(tmp_path), "--eval-freq", "-1", "--seed", "0", "--device", "cpu",
+           "--num-threads", "1"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert done.returncode == 0, done.stderr[-3000:]
+    run = tmp_path / algo / "hopper_envs-VerticalHop-v0_1"
+    assert f"Saving to {run}" in done.stdout
+
+    # load as rl_zoo3.enjoy does: the saved config rebuilds the (wrapped, normalised) env
+    model = ALGOS[algo].load(run / "hopper_envs-VerticalHop-v0.zip", device="cpu")
+    assert model.num_timesteps >= steps
+    hyperparams, stats_path = get_saved_hyperparams(str(run / "hopper_envs-VerticalHop-v0"),
+                                                    test_mode=True)
+    assert hyperparams["normalize"] and (Path(stats_path) / "vecnormalize.pkl").is_file()
+    venv = create_test_env(ENV, stats_path=stats_path, seed=0, should_render=False,
+                           hyperparams=hyperparams)
+    assert venv.env_is_wrapped(BaselineResidual)[0] == (variant == "residual")
+    obs = venv.reset()
+    for _ in range(10):
+        action, _ = model.predict(obs, deterministic=True)
+        assert action.shape == (1, *venv.action_space.shape)
+        obs, *_ = venv.step(action)
+    assert np.isfinite(obs).all()
+    venv.close()
