@@ -3,10 +3,14 @@
     python -m eval                                   # every env: baseline vs shipped
     python -m eval --env hopper_envs/VerticalHop-v0 --policy baseline --episodes 20 \\
         --seed 10000 --json out.json --plots plots/ --video run.mp4 --rerun run.rrd
+    python -m eval --policy baseline --episodes 1 --gif media/   # the README's animations
     python -m eval bench                             # steps/s benchmark
 
 Episode i uses seed ``seed + i`` and the command at fraction i/(N-1) of the env's
 command range, so every policy sees the same starting states and commands.
+
+``--json FILE`` writes a list with one record per (env, policy) evaluated; ``--video``,
+``--rerun`` and ``--gif`` record the first episode of each (env, policy), one file each.
 """
 
 from __future__ import annotations
@@ -31,9 +35,12 @@ RESULTS = Path("results")
 
 
 def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None = None,
-             rerun: Path | None = None, progress: bool = True):
-    """Run ``episodes`` seeded episodes of ``policy``; return (episodes, summary, env)."""
-    from eval.record import RerunRecorder, VideoRecorder
+             rerun: Path | None = None, progress: bool = True, gif: Path | None = None):
+    """Run ``episodes`` seeded episodes of ``policy``; return (episodes, summary, env).
+
+    ``video`` (MP4), ``rerun`` (.rrd) and ``gif`` are files that record the first episode.
+    """
+    from eval import record
 
     env = policy.make_env(render_mode="rgb_array" if video else None)
     grid = command_grid(env, episodes)
@@ -41,9 +48,11 @@ def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None =
     for i in _progress(range(episodes), f"{env_id} {policy.name}", progress):
         hooks = []
         if i == 0 and video:
-            hooks.append(VideoRecorder(video))
+            hooks.append(record.VideoRecorder(video))
         if i == 0 and rerun:
-            hooks.append(RerunRecorder(rerun, env_id))
+            hooks.append(record.RerunRecorder(rerun, env_id))
+        if i == 0 and gif:
+            hooks.append(record.GifRecorder(gif))
 
         def on_step(e, o, info, hooks=hooks):
             for hook in hooks:
@@ -85,11 +94,37 @@ def _pm(mean: float, std: float | None, digits: int = 4) -> str:
     return f"{mean:.{digits}f} ± {std:.{digits}f}"
 
 
-def _write_json(path: Path, env_id: str, name: str, episodes, summary) -> None:
+def _record(env_id: str, name: str, episodes, summary) -> dict:
+    """The JSON record of one (env, policy): its per-episode records and summary."""
+    return {"env_id": env_id, "policy": name, "episodes": [e.record() for e in episodes],
+            "summary": summary}
+
+
+def _write_json(path: Path, data) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({
-        "env_id": env_id, "policy": name, "episodes": [e.record() for e in episodes],
-        "summary": summary}, indent=2, default=float) + "\n")
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data, indent=2, default=float) + "\n")
+    tmp.replace(path)
+
+
+def recording_path(path: Path | None, env_id: str, policy_name: str, several_envs: bool,
+                   several_policies: bool) -> Path | None:
+    """Where the recording of (env, policy) goes: ``path`` itself when the run evaluates one
+    (env, policy); else ``path``'s stem suffixed with the env and/or policy name."""
+    if path is None or not (several_envs or several_policies):
+        return path
+    parts = [path.stem] + ([env_id.split("/")[-1]] if several_envs else []) \
+        + ([policy_name] if several_policies else [])
+    return path.with_name("_".join(parts) + path.suffix)
+
+
+def gif_path(folder: Path | None, env_id: str, policy_name: str,
+             several_policies: bool) -> Path | None:
+    """``folder/<Env>.gif``, or ``folder/<Env>_<policy>.gif`` when the env has several."""
+    if folder is None:
+        return None
+    stem = env_id.split("/")[-1] + (f"_{policy_name}" if several_policies else "")
+    return folder / f"{stem}.gif"
 
 
 def main(argv=None) -> int:
@@ -101,10 +136,15 @@ def main(argv=None) -> int:
                         "default: baseline and shipped, where the env has shipped runs)")
     p.add_argument("--episodes", type=int, default=DEFAULT_EPISODES)
     p.add_argument("--seed", type=int, default=DEFAULT_SEED)
-    p.add_argument("--json", type=Path, default=None, help="JSON file (one env and policy)")
+    p.add_argument("--json", type=Path, default=None,
+                   help="JSON file: a list with one record per (env, policy)")
     p.add_argument("--plots", type=Path, default=None, help="folder for PNG plots")
-    p.add_argument("--video", type=Path, default=None, help="MP4 of the first episode")
-    p.add_argument("--rerun", type=Path, default=None, help=".rrd of the first episode")
+    p.add_argument("--video", type=Path, default=None,
+                   help="MP4 of the first episode (suffixed _<Env>_<policy> when several)")
+    p.add_argument("--rerun", type=Path, default=None,
+                   help=".rrd of the first episode (suffixed as --video)")
+    p.add_argument("--gif", type=Path, default=None,
+                   help="folder for a small animated GIF of each env's first episode")
     p.add_argument("--out", type=Path, default=RESULTS,
                    help="folder for the default run's table, JSON and plots")
     p.add_argument("--no-progress", dest="progress", action="store_false")
@@ -118,38 +158,43 @@ def main(argv=None) -> int:
     default_run = args.env is None and args.policy is None
     specs = args.policy or ["baseline", "shipped"]
 
-    rows = []
-    for env_id in env_ids:
-        try:
-            # by default an env without shipped policies is evaluated with its baseline
-            policies = [pol for spec in specs
-                        if not (args.policy is None and spec == "shipped"
-                                and not policy_lib.shipped_runs(env_id))
-                        for pol in policy_lib.resolve(env_id, spec)]
-        except ValueError as exc:
-            p.error(str(exc))
-        if (args.json or args.video or args.rerun) and len(policies) * len(env_ids) > 1:
-            p.error("--json, --video and --rerun take one env and one policy")
+    try:
+        # by default an env without shipped policies is evaluated with its baseline
+        plan = {env_id: _unique_names([
+            pol for spec in specs
+            if not (args.policy is None and spec == "shipped"
+                    and not policy_lib.shipped_runs(env_id))
+            for pol in policy_lib.resolve(env_id, spec)]) for env_id in env_ids}
+    except ValueError as exc:
+        p.error(str(exc))
+
+    rows, records = [], []
+    for env_id, policies in plan.items():
         results, env = {}, None
         for policy in policies:
             t0 = time.time()
-            episodes, summary, env = evaluate(env_id, policy, args.episodes, args.seed,
-                                              args.video, args.rerun, args.progress)
+            several = (len(env_ids) > 1, len(policies) > 1)
+            episodes, summary, env = evaluate(
+                env_id, policy, args.episodes, args.seed,
+                recording_path(args.video, env_id, policy.name, *several),
+                recording_path(args.rerun, env_id, policy.name, *several), args.progress,
+                gif_path(args.gif, env_id, policy.name, several[1]))
             results[policy.name] = episodes
             rows.append((env_id, policy.name, summary))
+            records.append(_record(env_id, policy.name, episodes, summary))
             print(f"{env_id} {policy.name}: {json.dumps(_round(summary))} "
                   f"({time.time() - t0:.0f} s)", file=sys.stderr)
-            if args.json:
-                _write_json(args.json, env_id, policy.name, episodes, summary)
+            if args.json:  # rewritten after each policy: a long run keeps what it has done
+                _write_json(args.json, records)
             if default_run:
                 _write_json(args.out / env_id.split("/")[-1] / f"{policy.name}.json",
-                            env_id, policy.name, episodes, summary)
+                            records[-1])
         plot_dir = args.plots or (args.out / env_id.split("/")[-1] if default_run else None)
         if plot_dir is not None and env_id in PLOTS:
             written = PLOTS[env_id](results, plot_dir, env)
-            curves = {pol.name: pol.path / "learning_curve.json" for pol in policies
+            curves = {pol.name: pol.learning_curve for pol in policies
                       if isinstance(pol, policy_lib.LearnedPolicy)
-                      and (pol.path / "learning_curve.json").is_file()}
+                      and pol.learning_curve.is_file()}
             curve = learning_curves(curves, METRICS[env_id][2][0],
                                     plot_dir / "learning_curves.png")
             for path in written + ([curve] if curve else []):
@@ -167,6 +212,17 @@ def main(argv=None) -> int:
         (args.out / "summary.md").write_text(header + table + "\n")
         print(f"wrote {args.out / 'summary.md'}", file=sys.stderr)
     return 0
+
+
+def _unique_names(policies: list) -> list:
+    """Give policies of one env distinct names (``name``, ``name_2``, ...): they name the
+    table rows and the recording files."""
+    seen: dict[str, int] = {}
+    for policy in policies:
+        count = seen[policy.name] = seen.get(policy.name, 0) + 1
+        if count > 1:
+            policy.name = f"{policy.name}_{count}"
+    return policies
 
 
 def _round(summary: dict) -> dict:

@@ -108,21 +108,43 @@ def forward_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
 
 
 def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
-              seconds: float = 1.6, span=None, episode=None) -> Path | None:
-    """Re-run an episode of the first policy with rendering (its middle one, or
-    ``episode(episodes)``); tile ``frames`` frames from its last ``seconds``, or from the
-    step range ``span(episode) -> (first, last)`` (needs headless rendering:
-    MUJOCO_GL=egl)."""
+              seconds: float = 1.6, span=None, episode=None,
+              size: tuple[int, int] = (320, 240), every_policy: bool = False) -> Path | None:
+    """Re-run an episode of the first policy (of every policy, one row each, with
+    ``every_policy``) with rendering (its middle one, or ``episode(episodes)``); tile
+    ``frames`` frames of ``size`` (width, height) from its last ``seconds``, or from the
+    step range ``span(episode) -> (first, last)``, through the env's own camera (needs
+    headless rendering: MUJOCO_GL=egl)."""
+    policies = list(results.items()) if every_policy else list(results.items())[:1]
+    rows = [row for name, episodes in policies
+            if (row := _filmstrip_row(name, episodes, frames, seconds, span, episode, size))]
+    if not rows:
+        return None
+    plt = _pyplot()
+    columns = max(len(images) for _, images in rows)
+    fig = plt.figure(figsize=(2.2 * size[0] / 320 * columns, 2.0 * size[1] / 240 * len(rows)))
+    for (caption, images), sub in zip(rows, np.atleast_1d(fig.subfigures(len(rows), 1))):
+        axes = np.atleast_1d(sub.subplots(1, columns))
+        for ax, image in zip(axes, images):
+            ax.imshow(image)
+        for ax in axes:
+            ax.axis("off")
+        sub.suptitle(caption, fontsize=8)
+    return _save(plt, fig, path)
+
+
+def _filmstrip_row(name: str, episodes: list, frames: int, seconds: float, span, episode,
+                   size: tuple[int, int]) -> tuple[str, list[np.ndarray]] | None:
+    """(caption, frames) of one policy's filmstrip, or None (no policy or episode)."""
     from eval.rollout import run_episode
 
-    name, episodes = next(iter(results.items()))
     policy = getattr(episodes[0], "policy", None)
     if policy is None:
         return None
     ep = episodes[len(episodes) // 2] if episode is None else episode(episodes)
     if ep is None:
         return None
-    env = policy.make_env(render_mode="rgb_array", width=320, height=240)
+    env = policy.make_env(render_mode="rgb_array", width=size[0], height=size[1])
     images = []
     total = len(ep.steps)
     if span is None:
@@ -143,13 +165,7 @@ def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
     env.close()
     if not images:
         return None
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, len(images), figsize=(2.2 * len(images), 2.0))
-    for ax, image in zip(np.atleast_1d(axes), images):
-        ax.imshow(image)
-        ax.axis("off")
-    fig.suptitle(f"{name}: seed {ep.seed}, command {ep.options}, {caption}", fontsize=8)
-    return _save(plt, fig, path)
+    return f"{name}: seed {ep.seed}, command {ep.options}, {caption}", images
 
 
 def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Path | None:
@@ -257,23 +273,6 @@ def front_flip(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     return written
 
 
-def _biped_pose(obs: np.ndarray, x: float, idx: dict) -> list[np.ndarray]:
-    """Stick-figure segments (torso, femurs, tibias) of one observation, hip at ``x``."""
-    pitch, height = obs[idx["torso_pitch"]], obs[idx["hip_height"]]
-    hip = np.array([x, height])
-
-    def down(angle):
-        return np.array([-np.sin(angle), -np.cos(angle)])
-
-    segments = [np.array([hip, hip + 0.63 * np.array([np.sin(pitch), np.cos(pitch)])])]
-    for leg in (1, 2):
-        femur = pitch + obs[idx[f"hip{leg}"]]
-        knee = hip + 0.4 * down(femur)
-        foot = knee + 0.4 * down(femur + obs[idx[f"knee{leg}"]])
-        segments += [np.array([hip, knee]), np.array([knee, foot])]
-    return segments
-
-
 def _stance_theta(obs: np.ndarray, idx: dict) -> tuple[np.ndarray, np.ndarray]:
     """The phase variable theta = pitch + hip_s + knee_s / 2 and its rate, per step."""
     leg = np.where(obs[:, idx["stance_leg"]] > 0.5, 2, 1)
@@ -285,9 +284,9 @@ def _stance_theta(obs: np.ndarray, idx: dict) -> tuple[np.ndarray, np.ndarray]:
 
 
 def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
-    """A stick-figure filmstrip of a walk, the zero-dynamics limit cycle (theta against
-    theta_dot, with the designed orbit) and the joint angles against their Bezier
-    references, for each policy's mid-range episode."""
+    """A filmstrip of a walk (MuJoCo frames through the env's tracking side camera), the
+    zero-dynamics limit cycle (theta against theta_dot, with the designed orbit) and the
+    joint angles against their Bezier references, for each policy's mid-range episode."""
     from baselines.hzd.gait import gait_for_speed
     from baselines.hzd.model import RabbitModel
 
@@ -298,23 +297,15 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     written = []
     names = list(results)
 
-    fig, axes = plt.subplots(len(names), 1, figsize=(12, 2.2 * len(names)), squeeze=False)
-    for ax, name in zip(axes[:, 0], names):
-        ep = results[name][len(results[name]) // 2]
-        obs = np.array(ep.observations)
-        span = int(round(2.5 / dt))
-        start = max(0, min(int(round(4.0 / dt)), len(obs) - span))  # early ends: the last
-        for k in range(start, min(len(obs), start + span), int(round(0.2 / dt))):
-            shade = plt.get_cmap("viridis")((k - start) * dt / 2.5)
-            for segment in _biped_pose(obs[k], ep.steps[k]["x_position"], idx):
-                ax.plot(segment[:, 0], segment[:, 1], color=shade, lw=1.2)
-        ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_aspect("equal")
-        ax.set(title=f"{name}: command {ep.options['target_speed']:.2f} m/s, "
-                     f"t = {start * dt:.1f}-{min(len(obs), start + span) * dt:.1f} s "
-                     "every 0.2 s",
-               xlabel="x (m)", ylabel="z (m)")
-    written.append(_save(plt, fig, out_dir / "filmstrip.png"))
+    def walk(ep):  # 2 s (about three steps) from t = 4 s; early ends: the last 2 s
+        width = int(round(2.0 / dt))
+        first = max(0, min(int(round(4.0 / dt)), len(ep.steps) - 1 - width))
+        return first, min(len(ep.steps) - 1, first + width)
+
+    strip = filmstrip(results, out_dir / "filmstrip.png", frames=8, span=walk,
+                      size=(240, 320), every_policy=True)
+    if strip is not None:
+        written.append(strip)
 
     model = RabbitModel()
     fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 4.2), squeeze=False)

@@ -59,18 +59,34 @@ class RandomPolicy(Policy):
 
 
 class LearnedPolicy(Policy):
-    """A trained run (folder or zip); residual runs act through their ResidualWrapper."""
+    """A trained run (its folder, a model folder in it, or a model zip); residual runs act
+    through their ResidualWrapper.
+
+    The policy is named after its run folder, with ``@<model folder>`` when it is not the
+    run's default model (``RUN@best``, ``RUN@step_0000050000``).
+    """
 
     def __init__(self, env_id: str, path: str | Path, name: str | None = None):
         super().__init__(env_id)
         from train.runs import load_policy
 
-        self.loaded = load_policy(path)
+        try:
+            self.loaded = load_policy(path)
+        except FileNotFoundError as exc:
+            raise ValueError(str(exc)) from None
         if self.loaded.meta["env_id"] != env_id:
             raise ValueError(f"policy {path} was trained on {self.loaded.meta['env_id']}, "
                              f"not {env_id}")
         self.path = Path(path)
-        self.name = name or self.path.name
+        run_dir, folder = self.loaded.run_dir, self.loaded.folder
+        default = folder.resolve() in (run_dir, run_dir / "final") \
+            and (self.path.is_dir() or self.path.name == "model.zip")
+        self.name = name or (run_dir.name if default else f"{run_dir.name}@{folder.name}")
+
+    @property
+    def learning_curve(self) -> Path:
+        """The run's ``learning_curve.json`` (it may not exist)."""
+        return self.loaded.run_dir / "learning_curve.json"
 
     def make_env(self, **make_kwargs):
         return self.loaded.make_env(**make_kwargs)

@@ -1,7 +1,11 @@
-"""Recordings: MP4 video (rgb_array, headless with MUJOCO_GL=egl) and rerun ``.rrd`` files."""
+"""Recordings: MP4 video (rgb_array, headless with MUJOCO_GL=egl), small GIF animations
+(the README's) and rerun ``.rrd`` files."""
 
 from __future__ import annotations
 
+import math
+from collections import deque
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +27,184 @@ class VideoRecorder:
 
         self.path.parent.mkdir(parents=True, exist_ok=True)
         imageio.mimwrite(self.path, self.frames, fps=fps, macro_block_size=1)
+
+
+@dataclass(frozen=True)
+class GifShot:
+    """What the GIF of one task shows: a window of the episode and a camera.
+
+    The window opens at ``start`` (s of simulation), or ``lead`` s before ``info[key]``
+    first exceeds ``level`` where ``trigger = (key, level)``, lasts ``duration`` s of
+    simulation, is played ``slowdown`` times slower than real time, and its last frame is
+    held ``hold`` s. The camera is the model's camera ``camera`` or, by default, a free
+    camera looking at ``lookat`` (m) from ``distance`` (m), ``azimuth`` and ``elevation``
+    (deg; azimuth 90 looks along +y, as the models' side cameras do; a positive elevation
+    looks up, which keeps the far floor, costly in a GIF, to a strip). With ``track``,
+    ``lookat``'s x and y are offsets from the subtree centre of mass of that body at the
+    first frame, and the look-at x then follows it once it is more than ``margin`` (m)
+    away (0: it tracks the body); the look-at height stays put, so hops read against a
+    level horizon, unless ``follow_height`` (a flight: z is then an offset from the centre
+    of mass too, and the robot turns in place).
+    """
+
+    duration: float
+    start: float = 0.0
+    trigger: tuple[str, float] | None = None
+    lead: float = 0.0
+    slowdown: float = 1.0
+    hold: float = 0.0
+    camera: str | None = None
+    lookat: tuple[float, float, float] = (0.0, 0.0, 0.2)
+    distance: float = 1.0
+    azimuth: float = 90.0
+    elevation: float = 0.0
+    track: str | None = None
+    margin: float = 0.0
+    follow_height: bool = False
+
+
+#: env id -> its GIF: a few hops, the flip and its landing, a reorientation, biped steps
+GIF_SHOTS = {
+    "hopper_envs/VerticalHop-v0": GifShot(
+        duration=1.5, start=3.0, slowdown=2.0, lookat=(0.0, 0.0, 0.22), distance=0.75,
+        elevation=-3.0, track="torso", margin=0.2),
+    "hopper_envs/ForwardHop-v0": GifShot(
+        duration=2.0, start=3.0, slowdown=1.5, lookat=(0.0, 0.0, 0.22), distance=1.1,
+        elevation=8.0, track="torso"),
+    "hopper_envs/FrontFlip-v0": GifShot(
+        duration=1.4, trigger=("flip_angle", 0.5), lead=0.45, slowdown=2.5, hold=0.8,
+        lookat=(0.0, 0.0, 0.28), distance=1.2, elevation=-3.0, track="torso", margin=0.2),
+    "hopper_envs/TailReorient3D-v0": GifShot(
+        duration=0.5, slowdown=5.0, hold=0.8, lookat=(0.0, 0.0, 0.0), distance=0.9,
+        azimuth=135.0, elevation=12.0, track="body", follow_height=True),
+    "hopper_envs/BipedWalkHZD-v0": GifShot(
+        duration=2.8, start=4.0, lookat=(0.0, 0.0, 0.75), distance=2.4, elevation=8.0,
+        track="torso"),
+    "hopper_envs/BipedWalkHZDPerturbed-v0": GifShot(
+        duration=3.0, trigger=("push_count", 0.5), lead=1.0, lookat=(0.0, 0.0, 0.75),
+        distance=2.4, elevation=8.0, track="torso"),
+}
+
+
+class GifRecorder:
+    """Render a window of the episode with MuJoCo into a small, looping GIF.
+
+    A hook like :class:`VideoRecorder`: called after reset and every step, then
+    ``close()``. The window and camera are ``shot``, by default ``GIF_SHOTS[env.spec.id]``
+    (an env without one: its first 3 s through the camera it renders with). Frames are
+    taken every ``1 / (fps * slowdown)`` s of simulation and played at ``fps``; until the
+    window opens only the latest ``duration`` s are kept, so an episode that ends first, or
+    never fires the trigger, gives its last ``duration`` s.
+
+    The recorder renders with its own ``mujoco.Renderer`` at ``size`` (width, height; at
+    most the model's offscreen buffer, 640 x 480) from the env's model and data, so the
+    env's render mode and size do not matter (headless: MUJOCO_GL=egl). Every frame is
+    mapped, without dithering, to one palette of ``colors`` colours (octree, which keeps
+    small bright parts such as the orange tail mass) taken from the window's first, middle
+    and last frame, so a still background stays identical from frame to frame and
+    Pillow's GIF optimisation (through imageio) stores only the pixels that change.
+    """
+
+    def __init__(self, path: str | Path, shot: GifShot | None = None, fps: float = 20.0,
+                 size: tuple[int, int] = (320, 240), colors: int = 64):
+        self.path, self.shot, self.fps = Path(path), shot, float(fps)
+        self.size, self.colors = size, int(colors)
+        self._renderer = self._camera = self._track = self._look = None
+        self._frames: deque = deque()
+        self._next = 0.0
+        self._open = self._end = None
+
+    def __call__(self, env, observation, info) -> None:
+        u = env.unwrapped
+        if self._renderer is None:
+            self._setup(env)
+        shot, t = self.shot, float(u.data.time)
+        if self._open is None and shot.trigger is not None:
+            key, level = shot.trigger
+            if key in info and float(info[key]) > level:
+                self._open = max(0.0, t - shot.lead)
+                self._end = self._open + shot.duration
+        if (self._end is not None and t > self._end + 1e-9) or t + 1e-9 < self._next:
+            return
+        self._frames.append((t, self._render(u)))
+        while self._next <= t + 1e-9:
+            self._next += self._period
+
+    @property
+    def _period(self) -> float:
+        """Simulation time between two frames, s."""
+        return 1.0 / (self.fps * self.shot.slowdown)
+
+    def _setup(self, env) -> None:
+        import mujoco
+
+        u = env.unwrapped
+        if self.shot is None:
+            spec = getattr(env, "spec", None)
+            self.shot = GIF_SHOTS.get(getattr(spec, "id", None)) \
+                or GifShot(duration=3.0, camera=getattr(u, "camera_name", None))
+        shot = self.shot
+        if shot.trigger is None:
+            self._open, self._end = shot.start, shot.start + shot.duration
+        width, height = self.size
+        self._renderer = mujoco.Renderer(u.model, height=height, width=width)
+        if shot.camera is not None:
+            self._camera = shot.camera
+        else:
+            self._camera = mujoco.MjvCamera()
+            self._camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+            self._camera.lookat[:] = shot.lookat
+            self._camera.distance, self._camera.azimuth = shot.distance, shot.azimuth
+            self._camera.elevation = shot.elevation
+            if shot.track is not None:
+                self._track = u.model.body(shot.track).id
+        self._frames = deque(maxlen=math.ceil(shot.duration / self._period) + 1)
+
+    def _render(self, u) -> np.ndarray:
+        if self._track is not None:
+            shot, com = self.shot, u.data.subtree_com[self._track]
+            if self._look is None:
+                self._look = com[:2] + shot.lookat[:2]
+            x = float(com[0]) + shot.lookat[0]
+            self._look[0] = min(max(self._look[0], x - shot.margin), x + shot.margin)
+            self._camera.lookat[:2] = self._look
+            if shot.follow_height:
+                self._camera.lookat[2] = float(com[2]) + shot.lookat[2]
+        self._renderer.update_scene(u.data, camera=self._camera)
+        return self._renderer.render().copy()
+
+    def window(self) -> list[np.ndarray]:
+        """The frames of the window (the latest ``duration`` s if it never opened)."""
+        frames = list(self._frames)
+        if self._open is not None:
+            inside = [f for t, f in frames if t >= self._open - 0.5 * self._period]
+            if inside:
+                return inside
+        return [f for _, f in frames]
+
+    def close(self, fps: float | None = None) -> None:
+        """Write the GIF. ``fps``, which eval passes to every hook, is ignored: the GIF
+        plays at the recorder's own ``fps``, the shot's ``slowdown`` times slower than real
+        time."""
+        import imageio.v3 as iio
+        from PIL import Image
+
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        frames = self.window()
+        if not frames:
+            return
+        sample = np.concatenate([frames[0], frames[len(frames) // 2], frames[-1]], axis=1)
+        palette = Image.fromarray(sample).quantize(self.colors,
+                                                   method=Image.Quantize.FASTOCTREE)
+        indexed = np.stack([np.asarray(Image.fromarray(f).quantize(
+            palette=palette, dither=Image.Dither.NONE).convert("RGB")) for f in frames])
+        step = round(1000.0 / self.fps)  # ms; GIF delays are whole centiseconds
+        durations = [step] * (len(frames) - 1) + [step + round(1000.0 * self.shot.hold)]
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        iio.imwrite(self.path, indexed, plugin="pillow", duration=durations, loop=0,
+                    optimize=True)
 
 
 class RerunRecorder:

@@ -26,7 +26,8 @@ def test_eval_cli_writes_json_with_summary(tmp_path, policy):
     out = tmp_path / "e.json"
     done = _eval("--env", "hopper_envs/VerticalHop-v0", "--policy", policy, "--episodes",
                  "1", "--json", str(out), "--plots", str(tmp_path / "plots"), "--no-progress")
-    data = json.loads(out.read_text())
+    (data,) = json.loads(out.read_text())
+    assert (data["env_id"], data["policy"]) == ("hopper_envs/VerticalHop-v0", policy)
     summary = data["summary"]
     for key in ("return_mean", "return_std", "success_rate", "apex_error_m", "falls"):
         assert key in summary
@@ -65,6 +66,79 @@ def test_eval_records_video_and_rerun(tmp_path):
     assert (tmp_path / "run.rrd").stat().st_size > 10_000
 
 
+def test_eval_json_holds_a_record_per_env_and_policy(tmp_path):
+    """``--policy shipped`` means several policies: one JSON file takes them all, as the
+    default run writes them one file each."""
+    out = tmp_path / "all.json"
+    _eval("--env", "hopper_envs/ForwardHop-v0", "--policy", "shipped", "--policy", "baseline",
+          "--episodes", "1", "--json", str(out), "--no-progress")
+    records = json.loads(out.read_text())
+    from eval.policies import shipped_runs
+
+    expected = [run.name for run in shipped_runs("hopper_envs/ForwardHop-v0")] + ["baseline"]
+    assert [r["policy"] for r in records] == expected and len(expected) >= 3
+    for r in records:
+        assert r["env_id"] == "hopper_envs/ForwardHop-v0"
+        assert len(r["episodes"]) == 1 and r["episodes"][0]["seed"] == 10_000
+        assert set(r["summary"]) >= {"return_mean", "success_rate", "speed_error_mps", "falls"}
+    # the records are those of single runs
+    _eval("--env", "hopper_envs/ForwardHop-v0", "--policy", "baseline", "--episodes", "1",
+          "--json", str(tmp_path / "one.json"), "--no-progress")
+    assert json.loads((tmp_path / "one.json").read_text()) == records[-1:]
+
+
+def test_eval_records_one_file_per_policy(tmp_path):
+    _eval("--env", "hopper_envs/TailReorient3D-v0", "--env", "hopper_envs/FrontFlip-v0",
+          "--policy", "baseline", "--policy", "zero", "--episodes", "1",
+          "--rerun", str(tmp_path / "run.rrd"), "--no-progress")
+    written = sorted(p.name for p in tmp_path.iterdir())
+    assert written == sorted(f"run_{env}_{policy}.rrd"
+                             for env in ("TailReorient3D-v0", "FrontFlip-v0")
+                             for policy in ("baseline", "zero"))
+    assert all((tmp_path / name).stat().st_size > 1000 for name in written)
+
+
+def test_eval_takes_a_checkpoint_of_a_run(tmp_path):
+    """An intermediate checkpoint (``RUN/checkpoints/step_N/model.zip``, or its folder) is
+    evaluated with its own normalisation statistics and the run's recipe."""
+    import shutil
+
+    from eval.policies import shipped_runs
+
+    shipped = shipped_runs("hopper_envs/VerticalHop-v0")[0]
+    run = tmp_path / "run"
+    step = run / "checkpoints" / "step_0000004096"
+    step.mkdir(parents=True)
+    shutil.copy(shipped / "run.json", run)
+    for name in ("model.zip", "vecnormalize.pkl"):
+        shutil.copy(shipped / name, step)
+    (step / "COMPLETE").write_text("{}")
+    out = {}
+    for name, policy in (("zip", step / "model.zip"), ("folder", step), ("shipped", shipped)):
+        _eval("--env", "hopper_envs/VerticalHop-v0", "--policy", str(policy), "--episodes",
+              "1", "--json", str(tmp_path / f"{name}.json"), "--no-progress")
+        (out[name],) = json.loads((tmp_path / f"{name}.json").read_text())
+    assert out["zip"]["policy"] == out["folder"]["policy"] == "run@step_0000004096"
+    assert out["zip"]["episodes"] == out["folder"]["episodes"] == out["shipped"]["episodes"]
+
+
+def test_eval_names_a_bad_policy_in_one_line(tmp_path):
+    (tmp_path / "stray.zip").write_bytes(b"")
+    broken = tmp_path / "run" / "final"
+    broken.mkdir(parents=True)
+    (tmp_path / "run" / "run.json").write_text(json.dumps(
+        {"env_id": "hopper_envs/VerticalHop-v0", "algo": "ppo", "residual": False}))
+    (broken / "model.zip").write_bytes(b"PK truncated")
+    for spec, says in ((tmp_path / "stray.zip", "no run.json"),
+                       (tmp_path / "run", "does not load")):
+        done = subprocess.run([sys.executable, "-m", "eval", "--env",
+                               "hopper_envs/VerticalHop-v0", "--policy", str(spec),
+                               "--episodes", "1", "--no-progress"],
+                              capture_output=True, text=True, cwd=ROOT, timeout=120)
+        assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr[-2000:]
+        assert str(spec) in done.stderr and says in done.stderr
+
+
 def test_default_policies_of_an_env_without_shipped_runs_are_the_baseline():
     done = _eval("--env", "hopper_envs/BipedWalkHZD-v0", "--episodes", "1", "--no-progress")
     assert "| BipedWalkHZD-v0 | baseline |" in done.stdout
@@ -81,3 +155,42 @@ def test_eval_rejects_unknown_policy_and_env():
 def test_bench_prints_every_env_and_gymnasium_hopper():
     done = _eval("bench", "--steps", "200", "--repeats", "1", "--no-policy")
     assert "VerticalHop-v0" in done.stdout and "Hopper-v5" in done.stdout
+
+
+def test_gif_recorder_writes_a_small_animated_gif(tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    from eval.policies import resolve
+    from eval.record import GifRecorder, GifShot
+    from eval.rollout import command_grid, run_episode
+
+    env_id = "hopper_envs/TailReorient3D-v0"  # one flight: 50 control steps
+    policy = resolve(env_id, "baseline")[0]
+    env = policy.make_env(render_mode="rgb_array")
+    shot, never = GifRecorder(tmp_path / "shot.gif"), GifRecorder(
+        tmp_path / "never.gif", shot=GifShot(duration=0.1, trigger=("no_such_key", 0.0)),
+        size=(160, 120))
+
+    def on_step(e, o, info):
+        shot(e, o, info)
+        never(e, o, info)
+
+    run_episode(env, policy, env_id, 10_000, command_grid(env, 1)[0], on_step)
+    for hook in (shot, never):
+        hook.close(fps=env.unwrapped.metadata["render_fps"] / getattr(hook, "every", 1))
+    env.close()
+
+    # the registered shot: the whole 0.5 s flight, 5 times slower, at 20 frames per second
+    with Image.open(tmp_path / "shot.gif") as gif:
+        assert gif.format == "GIF" and gif.size == (320, 240) and gif.info["loop"] == 0
+        assert gif.n_frames == 51 and gif.info["duration"] == 50
+        frames = []
+        for i in range(gif.n_frames):
+            gif.seek(i)
+            frames.append(np.asarray(gif.convert("RGB"), dtype=np.int16))
+    assert (tmp_path / "shot.gif").stat().st_size < 400_000
+    assert max(np.abs(f - frames[0]).max() for f in frames[1:]) > 0
+    # a trigger that never fires: the episode's last 0.1 s (0.4, 0.45 and 0.5 s)
+    with Image.open(tmp_path / "never.gif") as gif:
+        assert gif.size == (160, 120) and gif.n_frames == 3
