@@ -1,6 +1,9 @@
 """Tail energy pumping with apex-height control for ``VerticalHop-v0``.
 
-Derivation (hopping-robot document, sec. 3.2, 4 and 7, with the corrections of DESIGN §4):
+Derivation (hopping-robot document, sec. 3.2, 4 and 7, with eq. (59)/(61) corrected: with J
+as printed the first row has the wrong sign; the pumped oscillator is x1_dot = omega x2,
+x2_dot = -omega x1 - 2 beta omega x2 + tau / omega, tau a force per unit mass, and its limit
+cycle ||x||* = k_t / (2 beta omega^2) - epsilon):
 
 * Compression (foot down, spring shortening), eq. (57): the tail torque
   ``tau = -m l2 k_t x2 / (||x|| + eps)`` pushes the body along its velocity through the
@@ -60,7 +63,8 @@ class ApexPump:
         self.stiffness = physics.leg_stiffness()  # N/m
         self.omega = math.sqrt(self.stiffness / self.mass)  # rad/s
         self.beta = physics.leg_damping() / (2.0 * self.mass * self.omega)  # 1
-        self.static_compression = self.mass * slip.GRAVITY / self.stiffness  # m
+        self.gravity = physics.gravity()  # m/s^2
+        self.static_compression = self.mass * self.gravity / self.stiffness  # m
         self.tail_length = physics.tail_length()  # m
         self.reset()
 
@@ -72,7 +76,8 @@ class ApexPump:
     def feedforward_cycle(self, target_height: float, standing_height: float) -> float:
         """||x||* (m) that the sec. 7 model predicts for the commanded apex height."""
         apex_over_touchdown = target_height + standing_height
-        dw = slip.drop_compression(self.mass, self.stiffness, apex_over_touchdown)
+        dw = slip.drop_compression(self.mass, self.stiffness, apex_over_touchdown,
+                                   self.gravity)
         return dw - self.static_compression
 
     def observe(self, hops, target_height: float) -> None:
@@ -85,7 +90,7 @@ class ApexPump:
         # d(apex)/d(||x||) from eq. (75): k dw / (m g) - 1
         dw = self.feedforward_cycle(target_height, hops.standing_height) \
             + self.static_compression
-        slope = self.stiffness * dw / (self.mass * slip.GRAVITY) - 1.0
+        slope = self.stiffness * dw / (self.mass * self.gravity) - 1.0
         self.correction = float(np.clip(self.correction + g.k_i * error / slope,
                                         -g.correction_limit, g.correction_limit))
 
@@ -104,8 +109,10 @@ class ApexPump:
 class EnergyPumpingController:
     """Baseline for ``VerticalHop-v0``; see the module docstring.
 
-    ``act(env)`` reads the unwrapped env's physics accessors and task command and returns
-    a normalised action; it never writes simulation state.
+    ``act(env)`` (the ``baselines.Controller`` protocol) reads the unwrapped env's physics
+    accessors (``env.physics``), its hop tracker (``env.hops``) and command
+    (``env.target_height``) and returns a normalised action; it never writes simulation
+    state.
     """
 
     def __init__(self, env, gains: EnergyPumpingGains = EnergyPumpingGains()):

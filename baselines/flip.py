@@ -1,5 +1,6 @@
 """Front flip with tail retraction, for ``FrontFlip-v0`` (hopping-robot document, sec. 8-9
-and 13, with DESIGN §4's correction of eq. (107)/(109)).
+and 13, with eq. (107)/(109) corrected: from (106) the pre-take-off rate is
+``phi_dot** = (I_flight / I_stance) phi_dot*``; (107) and (109) invert the ratio).
 
 The controller is a small state machine around the forward-hopping baseline
 (``baselines.raibert``, run at zero speed):
@@ -22,8 +23,9 @@ The controller is a small state machine around the forward-hopping baseline
    stiffer stance attitude servo for the landing stance, which removes the residual
    angular momentum through the ground.
 
-Privileged state (the env's physics accessors, hop and flip trackers) is read, never
-written.
+Privileged state (the env's physics accessors ``env.physics``, hop and flip trackers
+``env.hops``, ``env.flip``, the stance time ``env.stance_estimate`` and the control step
+``env.dt``) is read, never written.
 """
 
 from __future__ import annotations
@@ -32,7 +34,6 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from baselines.raibert import RaibertController, RaibertGains
@@ -42,17 +43,6 @@ from hopper_envs.envs.hop_tracker import FLIGHT, THRUST
 
 PUMP, ARMED, FLIP_STANCE, FLIGHT_FLIP, LANDING, HOP_ON = (
     "pump", "armed", "flip_stance", "flight", "landing", "hop_on")
-
-
-def pitch_inertia_at(env, retraction: float) -> float:
-    """Pitch inertia about the COM at the standing pose with the tail retracted by
-    ``retraction`` (m), kg m^2 (computed on a scratch copy of the data)."""
-    model = env.model
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("stand").id)
-    data.qpos[model.jnt_qposadr[model.joint("tail_slide").id]] = retraction
-    mujoco.mj_forward(model, data)
-    return type(env.physics)(model, data).pitch_inertia()
 
 
 @dataclass(frozen=True)
@@ -87,23 +77,25 @@ class FlipGains:
 class FlipController:
     """Baseline for ``FrontFlip-v0``; see the module docstring.
 
-    ``act(env)`` returns a normalised (hip, tail, tail slide) action.
+    ``act(env)`` (the ``baselines.Controller`` protocol) returns a normalised (hip, tail,
+    tail slide) action.
     """
 
     def __init__(self, env, gains: FlipGains = FlipGains()):
         self.gains = gains
         p = env.physics
+        # both hop in place: the speed set-point is 0
         self.hopper = RaibertController(
-            env, dataclasses.replace(gains.raibert, hop_height=gains.pump_height))
+            env, dataclasses.replace(gains.raibert, hop_height=gains.pump_height), 0.0)
         self.hop_on = RaibertController(
-            env, dataclasses.replace(gains.raibert, hop_height=gains.hop_on_height))
+            env, dataclasses.replace(gains.raibert, hop_height=gains.hop_on_height), 0.0)
         self.limits = np.array([p.actuator_limit(n) for n in env.actuator_names])
         names = env.actuator_names
         self._hip, self._tail, self._slide = (names.index(n)
                                               for n in ("hip", "tail", "tail_slide"))
-        self.travel = float(env.model.jnt_range[env.model.joint("tail_slide").id][1])  # m
-        self.inertia_stance = pitch_inertia_at(env, 0.0)  # kg m^2, tail extended
-        self.inertia_flight = pitch_inertia_at(env, self.travel)  # kg m^2, retracted
+        self.travel = p.tail_travel()  # m
+        self.inertia_stance = p.pitch_inertia_at(0.0)  # kg m^2, tail extended
+        self.inertia_flight = p.pitch_inertia_at(self.travel)  # kg m^2, retracted
         self.thrust_time = 0.5 * env.stance_estimate  # s, T_thrust
         self.reset()
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from baselines import flip as flip_baseline
 from baselines.flip import FlipController
 from hopper_envs.analytic.flip import FlipSizing
 
@@ -46,7 +45,7 @@ def main(argv=None) -> int:
         print(f"  {name:50s} {value:8.4f} {unit}")
     print("\nTail travel (the same flip hop): retraction, I_flight / I_stance, hip torque (109)")
     for travel in (0.10, 0.15, controller.travel):
-        inertia = flip_baseline.pitch_inertia_at(env.unwrapped, travel)
+        inertia = env.unwrapped.physics.pitch_inertia_at(travel)
         sized = FlipSizing(s.hop_height, s.thrust_time, s.inertia_stance, inertia)
         print(f"  {travel:.2f} m   {inertia / s.inertia_stance:.3f}   {sized.torque:.1f} N m")
 

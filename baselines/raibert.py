@@ -1,6 +1,8 @@
 """Raibert-style forward hopping with a tail, for ``ForwardHop-v0``.
 
-Derivation (hopping-robot document, sec. 3.2 and 12, with DESIGN §4's corrections):
+Derivation (hopping-robot document, sec. 3.2 and 12, with eq. (54) corrected: its first
+gain, printed k_hd, is the proportional gain k_hp; and eq. (59)/(61) as in
+``baselines.energy_pumping``):
 
 * Flight, eq. (52)-(53): the hip places the leg at the touchdown angle of Raibert's
   stepping rule, the foot ahead of the hip by ``x_f = x_dot T_s / 2 + k_r (x_dot -
@@ -73,12 +75,23 @@ class RaibertGains:
 class RaibertController:
     """Baseline for ``ForwardHop-v0``; see the module docstring.
 
-    ``act(env)`` reads the unwrapped env's physics accessors, hop tracker and command and
-    returns a normalised (hip, tail) action; it never writes simulation state.
+    ``act(env)`` (the ``baselines.Controller`` protocol) reads the unwrapped env's physics
+    accessors (``env.physics``), hop tracker (``env.hops``), stance time
+    (``env.stance_estimate``) and, without a fixed ``target_speed``, its command
+    (``env.target_speed``), and returns a normalised (hip, tail) action; it never writes
+    simulation state.
+
+    Args:
+        env: the unwrapped env (its model's constants are read here).
+        gains: the frozen gains.
+        target_speed: a fixed forward-speed set-point, m/s (``FlipController`` hops in place
+            at 0); None follows the env's command.
     """
 
-    def __init__(self, env, gains: RaibertGains = RaibertGains()):
+    def __init__(self, env, gains: RaibertGains = RaibertGains(),
+                 target_speed: float | None = None):
         self.gains = gains
+        self.target_speed = target_speed
         p = env.physics
         self.pump = ApexPump(p, gains.pump)
         self.leg_length = p.leg_length_rest()  # m, l01
@@ -129,7 +142,8 @@ class RaibertController:
         pitch, pitch_rate = p.body_pitch() - self.upright_pitch, p.body_pitch_rate()
         if hops.hop_count != self._hops_seen:  # once per hop, at the apex
             self._hops_seen = hops.hop_count
-            step = env.target_speed - self.speed_reference
+            command = env.target_speed if self.target_speed is None else self.target_speed
+            step = command - self.speed_reference
             self.speed_reference += max(-g.max_speed_step, min(g.max_speed_step, step))
             error = p.com_velocity()[0] - self.speed_reference
             self.speed_integral = float(np.clip(self.speed_integral + g.k_ri * error,

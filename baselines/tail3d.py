@@ -61,8 +61,11 @@ def twist_about_z(error_quat: np.ndarray) -> float:
 class Tail3DController:
     """Baseline for ``TailReorient3D-v0``; see the module docstring.
 
-    ``act(env)`` reads the unwrapped env's physics accessors, target attitude and clock and
-    returns a normalised action; it never writes simulation state.
+    ``act(env)`` (the ``baselines.Controller`` protocol) reads the unwrapped env's physics
+    accessors (``env.physics``), target attitude (``env.target_quat``,
+    ``env.attitude_error_vector``), clock (``env.time``, ``env.dt``,
+    ``env.flight_duration``) and returns a normalised action; it never writes simulation
+    state.
     """
 
     def __init__(self, env, gains: Tail3DGains = Tail3DGains()):
@@ -118,7 +121,7 @@ class Tail3DController:
     # -- control -----------------------------------------------------------------------
     def act(self, env) -> np.ndarray:
         p, g = env.physics, self.gains
-        time = env.data.time
+        time = env.time
         tail = p.tail_state()
         if self._target is None:
             self._target = tail.copy()

@@ -27,7 +27,7 @@ import mujoco
 import numpy as np
 
 import hopper_envs
-from baselines import make_baseline
+from hopper_envs.tasks import task
 
 
 def _best(fn, repeats: int) -> float:
@@ -79,18 +79,18 @@ def bench_env(env_id: str, steps: int, repeats: int, with_policy: bool) -> dict:
     out["env"] = 1.0 / _best(lambda: time_steps(u, actions, resets=resets), repeats)
     out["raw"] = 1.0 / _best(lambda: time_raw(env, actions, resets), repeats)
     out["gym.make"] = 1.0 / _best(lambda: time_steps(env, actions), repeats)
-    controller = make_baseline(env_id, u)
-    out["baseline"] = 1.0 / _best(
-        lambda: time_steps(u, actions, lambda e, o: controller.act(e)), repeats)
-    if with_policy:
-        out["residual"] = 1.0 / _best(lambda: time_residual(env_id, actions), repeats)
+    if task(env_id).baseline is not None:  # a task without a baseline has neither figure
+        controller = task(env_id).make_baseline(u)
+        out["baseline"] = 1.0 / _best(
+            lambda: time_steps(u, actions, lambda e, o: controller.act(e)), repeats)
+        if with_policy:
+            out["residual"] = 1.0 / _best(lambda: time_residual(env_id, actions), repeats)
     env.close()
     return out
 
 
 def time_residual(env_id: str, actions) -> float:
-    from eval.policies import shipped_runs
-    from train.runs import load_policy, make_env
+    from train.policies import load_policy, make_env, shipped_runs
 
     runs = [r for r in shipped_runs(env_id)
             if json.loads((r / "run.json").read_text())["residual"]]

@@ -24,14 +24,18 @@ from pathlib import Path
 
 
 import hopper_envs
-from eval import policies as policy_lib
-from eval.metrics import METRICS
-from eval.plots import PLOTS, learning_curves
-from eval.rollout import command_grid, run_episode, summarize
+from eval.plots import learning_curves
+from hopper_envs.rollout import command_grid, run_episode, summarize
+from hopper_envs.tasks import TASKS
+from train import policies as policy_lib
 
-DEFAULT_EPISODES = 20
 DEFAULT_SEED = 10_000  # training uses seeds < 10000 (runs: 0.., EvalCallback: 5000)
 RESULTS = Path("results")
+#: the README of a source checkout, whose results table a default run rewrites
+README = Path(__file__).resolve().parents[1] / "README.md"
+#: the lines around that table
+TABLE_BEGIN = "<!-- results table: written by `python -m eval`, do not edit -->"
+TABLE_END = "<!-- end of results table -->"
 
 
 def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None = None,
@@ -81,7 +85,7 @@ def format_table(rows: list[tuple[str, str, dict]]) -> str:
     for env_id, name, s in rows:
         metrics = ", ".join(
             f"{k} {_pm(s[k], s.get(k + '_std'))}" if k != "falls" else f"falls {s[k]:.0f}"
-            for k in METRICS[env_id][2])
+            for k in TASKS[env_id].table_metrics)
         lines.append(f"| {env_id.split('/')[-1]} | {name} | "
                      f"{_pm(s['return_mean'], s['return_std'], 1)} | "
                      f"{s['success_rate']:.2f} | {metrics} |")
@@ -134,7 +138,8 @@ def main(argv=None) -> int:
     p.add_argument("--policy", action="append", default=None,
                    help="baseline|zero|random|shipped|RUN_OR_ZIP (repeatable; "
                         "default: baseline and shipped, where the env has shipped runs)")
-    p.add_argument("--episodes", type=int, default=DEFAULT_EPISODES)
+    p.add_argument("--episodes", type=int, default=None,
+                   help="episodes per policy (default: the task's, 20)")
     p.add_argument("--seed", type=int, default=DEFAULT_SEED)
     p.add_argument("--json", type=Path, default=None,
                    help="JSON file: a list with one record per (env, policy)")
@@ -149,25 +154,26 @@ def main(argv=None) -> int:
                    help="folder for the default run's table, JSON and plots")
     p.add_argument("--no-progress", dest="progress", action="store_false")
     args = p.parse_args(argv)
-    if args.episodes < 1:
+    if args.episodes is not None and args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")
     env_ids = args.env or list(hopper_envs.ENV_IDS)
     for env_id in env_ids:
-        if env_id not in METRICS:
-            p.error(f"--env {env_id!r}: unknown; known: {sorted(METRICS)}")
+        if env_id not in TASKS:
+            p.error(f"--env {env_id!r}: unknown; known: {sorted(TASKS)}")
     default_run = args.env is None and args.policy is None
-    specs = args.policy or ["baseline", "shipped"]
+    names = args.policy or ["baseline", "shipped"]
 
     try:
         # by default an env without shipped policies is evaluated with its baseline
         plan = {env_id: _unique_names([
-            pol for spec in specs
-            if not (args.policy is None and spec == "shipped"
+            pol for name in names
+            if not (args.policy is None and name == "shipped"
                     and not policy_lib.shipped_runs(env_id))
-            for pol in policy_lib.resolve(env_id, spec)]) for env_id in env_ids}
+            for pol in policy_lib.resolve(env_id, name)]) for env_id in env_ids}
     except ValueError as exc:
         p.error(str(exc))
 
+    counts = {env_id: args.episodes or TASKS[env_id].eval_episodes for env_id in env_ids}
     rows, records = [], []
     for env_id, policies in plan.items():
         results, env = {}, None
@@ -175,7 +181,7 @@ def main(argv=None) -> int:
             t0 = time.time()
             several = (len(env_ids) > 1, len(policies) > 1)
             episodes, summary, env = evaluate(
-                env_id, policy, args.episodes, args.seed,
+                env_id, policy, counts[env_id], args.seed,
                 recording_path(args.video, env_id, policy.name, *several),
                 recording_path(args.rerun, env_id, policy.name, *several), args.progress,
                 gif_path(args.gif, env_id, policy.name, several[1]))
@@ -187,15 +193,16 @@ def main(argv=None) -> int:
             if args.json:  # rewritten after each policy: a long run keeps what it has done
                 _write_json(args.json, records)
             if default_run:
-                _write_json(args.out / env_id.split("/")[-1] / f"{policy.name}.json",
+                _write_json(args.out / TASKS[env_id].name / f"{policy.name}.json",
                             records[-1])
-        plot_dir = args.plots or (args.out / env_id.split("/")[-1] if default_run else None)
-        if plot_dir is not None and env_id in PLOTS:
-            written = PLOTS[env_id](results, plot_dir, env)
+        _print_headline(env_id, rows)
+        plot_dir = args.plots or (args.out / TASKS[env_id].name if default_run else None)
+        if plot_dir is not None and TASKS[env_id].plots:
+            written = TASKS[env_id].plot(results, plot_dir, env)
             curves = {pol.name: pol.learning_curve for pol in policies
                       if isinstance(pol, policy_lib.LearnedPolicy)
                       and pol.learning_curve.is_file()}
-            curve = learning_curves(curves, METRICS[env_id][2][0],
+            curve = learning_curves(curves, TASKS[env_id].table_metrics[0],
                                     plot_dir / "learning_curves.png")
             for path in written + ([curve] if curve else []):
                 print(f"wrote {path}", file=sys.stderr)
@@ -206,12 +213,51 @@ def main(argv=None) -> int:
     print(table)
     if default_run:
         args.out.mkdir(parents=True, exist_ok=True)
-        header = (f"Evaluation: {args.episodes} episodes per policy, seeds {args.seed}.."
-                  f"{args.seed + args.episodes - 1}, commands spread over each env's range.\n"
+        episodes = max(counts.values())
+        header = (f"Evaluation: {_episode_counts(counts)} per policy, seeds {args.seed}.."
+                  f"{args.seed + episodes - 1}, commands spread over each env's range.\n"
                   "Produced by `python -m eval`.\n\n")
         (args.out / "summary.md").write_text(header + table + "\n")
         print(f"wrote {args.out / 'summary.md'}", file=sys.stderr)
+        if args.out == RESULTS and README.is_file() and write_readme_table(README, table):
+            print(f"wrote the results table of {README}", file=sys.stderr)
     return 0
+
+
+def _episode_counts(counts: dict[str, int]) -> str:
+    """``20 episodes``, or each env's count where they differ."""
+    if len(set(counts.values())) == 1:
+        return f"{next(iter(counts.values()))} episodes"
+    return ", ".join(f"{TASKS[e].name} {n}" for e, n in counts.items()) + " episodes"
+
+
+def _print_headline(env_id: str, rows: list[tuple[str, str, dict]]) -> None:
+    """Name the best policy of ``env_id`` on its headline figure (stderr)."""
+    key, direction = TASKS[env_id].headline
+    scored = [(s[key], name) for e, name, s in rows if e == env_id and key in s]
+    if len(scored) > 1:
+        best = scored[0]
+        for candidate in scored[1:]:
+            if TASKS[env_id].better(candidate[0], best[0]):
+                best = candidate
+        print(f"{env_id}: best {key} ({direction} is better): {best[1]} {best[0]:.4g}",
+              file=sys.stderr)
+
+
+def write_readme_table(readme: Path, table: str) -> bool:
+    """Replace the table between ``TABLE_BEGIN`` and ``TABLE_END`` in ``readme`` by
+    ``table``; False (and nothing written) when the file has no such lines."""
+    text = readme.read_text()
+    begin, end = text.find(TABLE_BEGIN), text.find(TABLE_END)
+    if begin < 0 or end < begin:
+        return False
+    head = text[:begin + len(TABLE_BEGIN)]
+    new = f"{head}\n{table}\n{text[end:]}"
+    if new != text:
+        tmp = readme.with_name(f".{readme.name}.tmp")
+        tmp.write_text(new)
+        tmp.replace(readme)
+    return True
 
 
 def _unique_names(policies: list) -> list:

@@ -7,6 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hopper_envs.physics.rabbit import swap_legs
+from hopper_envs.rollout import run_episode
+
 
 def _pyplot():
     import matplotlib
@@ -136,8 +139,6 @@ def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
 def _filmstrip_row(name: str, episodes: list, frames: int, seconds: float, span, episode,
                    size: tuple[int, int]) -> tuple[str, list[np.ndarray]] | None:
     """(caption, frames) of one policy's filmstrip, or None (no policy or episode)."""
-    from eval.rollout import run_episode
-
     policy = getattr(episodes[0], "policy", None)
     if policy is None:
         return None
@@ -337,7 +338,7 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         reference = np.array([gait.desired(th)[0] for th in theta])
         stance2 = obs[:, idx["stance_leg"]] > 0.5
         joints = np.column_stack([obs[:, idx[n]] for n in ("hip1", "knee1", "hip2", "knee2")])
-        actual = np.where(stance2[:, None], joints[:, [2, 3, 0, 1]], joints)
+        actual = np.where(stance2[:, None], swap_legs(joints), joints)
         for col in range(4):
             ax = axes[row, col]
             ax.plot(t, actual[:, col], lw=1.0, label="joint")
@@ -383,10 +384,3 @@ def tail_reorient_3d(results: dict[str, list], out_dir: Path, env) -> list[Path]
         axes[0, col].legend(fontsize=7)
     written.append(_save(plt, fig, out_dir / "tail_joints.png"))
     return written
-
-
-PLOTS = {"hopper_envs/VerticalHop-v0": vertical_hop, "hopper_envs/ForwardHop-v0": forward_hop,
-         "hopper_envs/FrontFlip-v0": front_flip,
-         "hopper_envs/TailReorient3D-v0": tail_reorient_3d,
-         "hopper_envs/BipedWalkHZD-v0": biped_walk,
-         "hopper_envs/BipedWalkHZDPerturbed-v0": biped_walk}

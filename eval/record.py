@@ -63,34 +63,22 @@ class GifShot:
     follow_height: bool = False
 
 
-#: env id -> its GIF: a few hops, the flip and its landing, a reorientation, biped steps
-GIF_SHOTS = {
-    "hopper_envs/VerticalHop-v0": GifShot(
-        duration=1.5, start=3.0, slowdown=2.0, lookat=(0.0, 0.0, 0.22), distance=0.75,
-        elevation=-3.0, track="torso", margin=0.2),
-    "hopper_envs/ForwardHop-v0": GifShot(
-        duration=2.0, start=3.0, slowdown=1.5, lookat=(0.0, 0.0, 0.22), distance=1.1,
-        elevation=8.0, track="torso"),
-    "hopper_envs/FrontFlip-v0": GifShot(
-        duration=1.4, trigger=("flip_angle", 0.5), lead=0.45, slowdown=2.5, hold=0.8,
-        lookat=(0.0, 0.0, 0.28), distance=1.2, elevation=-3.0, track="torso", margin=0.2),
-    "hopper_envs/TailReorient3D-v0": GifShot(
-        duration=0.5, slowdown=5.0, hold=0.8, lookat=(0.0, 0.0, 0.0), distance=0.9,
-        azimuth=135.0, elevation=12.0, track="body", follow_height=True),
-    "hopper_envs/BipedWalkHZD-v0": GifShot(
-        duration=2.8, start=4.0, lookat=(0.0, 0.0, 0.75), distance=2.4, elevation=8.0,
-        track="torso"),
-    "hopper_envs/BipedWalkHZDPerturbed-v0": GifShot(
-        duration=3.0, trigger=("push_count", 0.5), lead=1.0, lookat=(0.0, 0.0, 0.75),
-        distance=2.4, elevation=8.0, track="torso"),
-}
+def shot_of(env) -> GifShot:
+    """The GIF shot of ``env``'s task (its ``TaskSpec.gif``), or its first 3 s through the
+    camera the env renders with."""
+    from hopper_envs.tasks import TASKS
+
+    spec = TASKS.get(getattr(getattr(env, "spec", None), "id", None))
+    if spec is not None and spec.gif is not None:
+        return GifShot(**spec.gif)
+    return GifShot(duration=3.0, camera=getattr(env.unwrapped, "camera_name", None))
 
 
 class GifRecorder:
     """Render a window of the episode with MuJoCo into a small, looping GIF.
 
     A hook like :class:`VideoRecorder`: called after reset and every step, then
-    ``close()``. The window and camera are ``shot``, by default ``GIF_SHOTS[env.spec.id]``
+    ``close()``. The window and camera are ``shot``, by default the task's (``shot_of``)
     (an env without one: its first 3 s through the camera it renders with). Frames are
     taken every ``1 / (fps * slowdown)`` s of simulation and played at ``fps``; until the
     window opens only the latest ``duration`` s are kept, so an episode that ends first, or
@@ -140,9 +128,7 @@ class GifRecorder:
 
         u = env.unwrapped
         if self.shot is None:
-            spec = getattr(env, "spec", None)
-            self.shot = GIF_SHOTS.get(getattr(spec, "id", None)) \
-                or GifShot(duration=3.0, camera=getattr(u, "camera_name", None))
+            self.shot = shot_of(env)
         shot = self.shot
         if shot.trigger is None:
             self._open, self._end = shot.start, shot.start + shot.duration

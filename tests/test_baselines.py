@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 import baselines
+import hopper_envs
 from baselines import EnergyPumpingController, make_baseline
-from eval.metrics import vertical_hop
+from hopper_envs.envs.vertical_hop import episode_metrics as vertical_hop
 from hopper_envs.wrappers import ResidualWrapper
 
 KEYS = ("target_height", "last_apex_height", "apex_event", "time", "hop_count")
@@ -132,3 +133,19 @@ def test_residual_rejects_nan_before_the_controller_runs():
     residual.reset(seed=0)
     with pytest.raises(ValueError, match="finite"):
         residual.step(np.array([np.nan], np.float32))
+
+
+@pytest.mark.parametrize("env_id", hopper_envs.ENV_IDS)
+def test_every_baseline_follows_the_controller_protocol(env_id):
+    import inspect
+
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    controller = make_baseline(env_id, env.unwrapped)
+    assert isinstance(controller, baselines.Controller)
+    parameters = list(inspect.signature(controller.act).parameters.values())
+    assert [p.name for p in parameters] == ["env"]
+    assert parameters[0].default is inspect.Parameter.empty
+    controller.reset()
+    action = controller.act(env.unwrapped)
+    assert action.dtype == np.float32 and action.shape == env.action_space.shape

@@ -18,7 +18,7 @@ from baselines.hzd.gait import C, GAITS, Gait, gait_for_speed, load_gaits
 from baselines.hzd.model import (NOMINAL, RELABEL, RabbitModel, mujoco_from_pinned,
                                  pinned_from_mujoco)
 from hopper_envs._assets import load_model
-from hopper_envs.envs.biped import NOMINAL_PHASE_RANGE
+from hopper_envs.envs.biped_walk import NOMINAL_PHASE_RANGE
 
 ENV = "hopper_envs/BipedWalkHZD-v0"
 PERTURBED = "hopper_envs/BipedWalkHZDPerturbed-v0"
@@ -268,3 +268,38 @@ def test_an_episode_without_a_step_for_stall_time_ends_as_stalled():
     assert info["reward_alive"] == 0.0
     with pytest.raises(ValueError, match="stall_time"):
         gym.make(ENV, stall_time=0.0)
+
+
+def test_the_analytic_torque_limit_is_the_actuators():
+    from baselines.hzd.model import ACTUATOR_TORQUE_LIMIT
+
+    model = load_model("rabbit/scene.xml")
+    np.testing.assert_array_equal(model.actuator_ctrlrange[:, 1], ACTUATOR_TORQUE_LIMIT)
+
+
+def test_pinned_state_and_leg_swap_accessors():
+    from hopper_envs.physics.rabbit import ACTUATED, LEG_SWAP, swap_legs
+
+    env = gym.make("hopper_envs/BipedWalkHZD-v0")
+    u = env.unwrapped
+    env.reset(seed=4)
+    for _ in range(20):
+        env.step(env.action_space.sample())
+    for stance in (0, 1):
+        q, qd = u.physics.pinned_state(stance)
+        q_ref, qd_ref = pinned_from_mujoco(u.data.qpos, u.data.qvel, stance)
+        np.testing.assert_array_equal(q, q_ref)
+        np.testing.assert_array_equal(qd, qd_ref)
+        hip, knee = u.physics.leg_joint_angles(stance)
+        assert (hip, knee) == (q[1], q[2])
+    assert [ACTUATED[i] for i in LEG_SWAP] == ["hip2", "knee2", "hip1", "knee1"]
+    np.testing.assert_array_equal(swap_legs([1.0, 2.0, 3.0, 4.0]), [3.0, 4.0, 1.0, 2.0])
+    np.testing.assert_array_equal(swap_legs(np.arange(8).reshape(2, 4)),
+                                  [[2, 3, 0, 1], [6, 7, 4, 5]])
+    np.testing.assert_array_equal(u.physics.actuator_limits(), [150.0] * 4)
+
+
+def test_info_reports_the_models_gravity_for_the_cost_of_transport():
+    env = gym.make("hopper_envs/BipedWalkHZD-v0")
+    _, info = env.reset(seed=0)
+    assert info["gravity"] == 9.81 == -env.unwrapped.model.opt.gravity[2]

@@ -243,3 +243,14 @@ def test_vertical_hop_episode_lasts_ten_seconds():
     assert 1.0 / env.unwrapped.dt >= 500  # control rate, Hz
     low, high = env.unwrapped.command_range
     assert high / low >= 2.5
+
+
+def test_task_helpers_are_built_once_and_kept_across_resets(env_id):
+    env = gym.make(env_id)
+    u = env.unwrapped
+    physics = u.physics
+    for seed in range(3):
+        env.reset(seed=seed)
+        env.step(env.action_space.sample())
+    assert u.physics is physics
+    assert u.time == u.data.time > 0

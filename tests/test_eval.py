@@ -7,10 +7,9 @@ from pathlib import Path
 
 import pytest
 
+from hopper_envs.tasks import TASKS
+
 ROOT = Path(__file__).resolve().parents[1]
-#: envs evaluated with their baseline only, and why
-UNSHIPPED = {"hopper_envs/BipedWalkHZD-v0": "the biped's learned policies are trained and "
-             "shipped for BipedWalkHZDPerturbed-v0 (pushes and randomisation)"}
 
 
 def _eval(*args, timeout=300):
@@ -39,13 +38,13 @@ def test_eval_cli_writes_json_with_summary(tmp_path, policy):
 
 
 def test_shipped_policies_load_and_run(tmp_path):
-    from eval.policies import shipped_runs
+    from train.policies import shipped_runs
 
     import hopper_envs
 
     for env_id in hopper_envs.ENV_IDS:
-        if env_id in UNSHIPPED:
-            assert not shipped_runs(env_id), (env_id, UNSHIPPED[env_id])
+        if TASKS[env_id].unshipped:
+            assert not shipped_runs(env_id), (env_id, TASKS[env_id].unshipped)
             continue
         assert shipped_runs(env_id), f"no shipped policy for {env_id}"
         for run in shipped_runs(env_id):
@@ -73,7 +72,7 @@ def test_eval_json_holds_a_record_per_env_and_policy(tmp_path):
     _eval("--env", "hopper_envs/ForwardHop-v0", "--policy", "shipped", "--policy", "baseline",
           "--episodes", "1", "--json", str(out), "--no-progress")
     records = json.loads(out.read_text())
-    from eval.policies import shipped_runs
+    from train.policies import shipped_runs
 
     expected = [run.name for run in shipped_runs("hopper_envs/ForwardHop-v0")] + ["baseline"]
     assert [r["policy"] for r in records] == expected and len(expected) >= 3
@@ -103,7 +102,7 @@ def test_eval_takes_a_checkpoint_of_a_run(tmp_path):
     evaluated with its own normalisation statistics and the run's recipe."""
     import shutil
 
-    from eval.policies import shipped_runs
+    from train.policies import shipped_runs
 
     shipped = shipped_runs("hopper_envs/VerticalHop-v0")[0]
     run = tmp_path / "run"
@@ -161,9 +160,9 @@ def test_gif_recorder_writes_a_small_animated_gif(tmp_path):
     import numpy as np
     from PIL import Image
 
-    from eval.policies import resolve
+    from train.policies import resolve
     from eval.record import GifRecorder, GifShot
-    from eval.rollout import command_grid, run_episode
+    from hopper_envs.rollout import command_grid, run_episode
 
     env_id = "hopper_envs/TailReorient3D-v0"  # one flight: 50 control steps
     policy = resolve(env_id, "baseline")[0]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from baselines.raibert import RaibertController, RaibertGains
-from eval.metrics import forward_hop
+from hopper_envs.envs.forward_hop import episode_metrics as forward_hop
 
 ENV = "hopper_envs/ForwardHop-v0"
 KEYS = ("target_speed", "x_position", "time", "body_pitch", "hop_count", "forward_speed")

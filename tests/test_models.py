@@ -101,3 +101,17 @@ def test_stand_keyframe_is_a_static_equilibrium():
         mujoco.mj_step(model, data)
     assert abs(data.qpos[model.joint("rootz").qposadr[0]] - z0) < 1e-4  # m
     assert abs(data.qpos[model.joint("leg").qposadr[0]] - model.key("stand").qpos[1]) < 1e-4
+
+
+@pytest.mark.parametrize("scene", SCENES)
+def test_every_model_keeps_the_analytic_models_gravity(scene):
+    """The analytic models (``hopper_envs.analytic.GRAVITY``) assume MuJoCo's default
+    gravity; every env and accessor reads the model's own through ``gravity()``."""
+    from hopper_envs.analytic import GRAVITY
+    from hopper_envs.physics import RabbitPhysics, Tail3DPhysics
+
+    model = load_model(scene)
+    np.testing.assert_array_equal(model.opt.gravity, [0.0, 0.0, -GRAVITY])
+    physics = {"tailed_hopper": TailedHopperPhysics, "tail3d": Tail3DPhysics,
+               "rabbit": RabbitPhysics}[scene.split("/")[0]]
+    assert physics(model, mujoco.MjData(model)).gravity() == GRAVITY

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from baselines import make_baseline
-from eval.metrics import tail_reorient_3d
+from hopper_envs.envs.tail_reorient import episode_metrics as tail_reorient_3d
 from hopper_envs.envs.tail_reorient import quat_from_axis_angle, quat_multiply
 
 ENV = "hopper_envs/TailReorient3D-v0"

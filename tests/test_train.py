@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from train import runs
+from train import policies, runs
 
 ENV = "hopper_envs/VerticalHop-v0"
 
@@ -59,7 +59,7 @@ def test_train_save_load_and_resume(tmp_path, algo, residual):
     assert int(resumed.name.split("_")[1]) >= 2 * steps
     assert (resumed / "vecnormalize.pkl").read_bytes() != first_stats  # stats kept updating
 
-    policy = runs.load_policy(run)
+    policy = policies.load_policy(run)
     env = policy.make_env()
     obs, _ = env.reset(seed=0)
     action = policy.act(obs)
@@ -121,7 +121,7 @@ def test_resume_passes_over_an_unreadable_newest_checkpoint(tmp_path):
     assert "Traceback" not in done.stderr
     resumed = runs.newest_checkpoint(run)
     assert int(resumed.name.split("_")[1]) >= 2048
-    assert runs.load_policy(resumed / "model.zip").model.num_timesteps >= 2048
+    assert policies.load_policy(resumed / "model.zip").model.num_timesteps >= 2048
 
     # when no checkpoint loads, one line says so and the run folder is left as it was
     for checkpoint in runs.complete_checkpoints(run):

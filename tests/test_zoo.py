@@ -14,7 +14,7 @@ import pytest
 import hopper_envs
 from baselines import make_baseline
 from baselines.residual import BaselineResidual
-from hopper_envs.envs.tailed_hopper import VerticalHopEnv
+from hopper_envs.envs.vertical_hop import VerticalHopEnv
 
 pytest.importorskip("rl_zoo3")
 from rl_zoo3.exp_manager import ExperimentManager  # noqa: E402

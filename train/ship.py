@@ -16,7 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-SHIPPED = Path(__file__).resolve().parents[1] / "eval" / "policies"
+from hopper_envs.tasks import task
+from train.policies import SHIPPED
+
 FILES = ("run.json", "config.yml", "args.yml", "command.txt", "evaluations.npz",
          "learning_curve.json")
 MODELS = {"final": ("final/model.zip", "final/vecnormalize.pkl"),
@@ -25,7 +27,7 @@ MODELS = {"final": ("final/model.zip", "final/vecnormalize.pkl"),
 
 def ship(run_dir: Path, name: str, model: str = "final") -> Path:
     meta = json.loads((run_dir / "run.json").read_text())
-    dest = SHIPPED / meta["env_id"].split("/")[-1] / name
+    dest = SHIPPED / task(meta["env_id"]).name / name
     zip_file, stats = MODELS[model]
     missing = [f for f in FILES + (zip_file, stats) if not (run_dir / f).is_file()]
     if missing:

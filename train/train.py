@@ -22,10 +22,19 @@ from collections import defaultdict
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
+import torch
 import yaml
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.callbacks import (BaseCallback, CallbackList,
+                                                EvalCallback)
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from train import zoo
+from hopper_envs.rollout import command_grid, run_episode, summarize
+from hopper_envs.tasks import task
+from train import policies, runs, zoo
 
 #: keys of config.yml that are ours or rl-zoo's, not the algorithm's constructor's
 #: (``residual_scale``: the scale of a residual run, recorded with its block)
@@ -127,10 +136,6 @@ def _load_newest_checkpoint(run_dir: Path, algo_cls, venv, normalize: dict | Non
     was copied, a file truncated by hand): it is named on stderr, kept on disk, and the one
     before it is tried. Exits with one line when no checkpoint loads.
     """
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    from train import runs
-
     checkpoints = runs.complete_checkpoints(run_dir)
     if not checkpoints:
         raise SystemExit(f"python -m train: error: --resume {run_dir}: no complete "
@@ -162,14 +167,6 @@ def _load_newest_checkpoint(run_dir: Path, algo_cls, venv, normalize: dict | Non
 
 def main(argv=None) -> Path:
     args = parse_args(argv)
-    import torch
-    from stable_baselines3 import PPO, SAC
-    from stable_baselines3.common.callbacks import CallbackList
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    from train import runs
-
     torch.set_num_threads(args.threads)
     algo_cls = {"ppo": PPO, "sac": SAC}[args.algo]
     if args.resume:
@@ -207,7 +204,7 @@ def main(argv=None) -> Path:
     scale = config["residual_scale"] if args.residual else 0.0
 
     def env_fn():
-        return runs.make_env(args.env, env_kwargs, args.residual, scale)
+        return policies.make_env(args.env, env_kwargs, args.residual, scale)
 
     def eval_env_fn():
         return CommandCycle(env_fn(), args.eval_episodes)
@@ -266,28 +263,25 @@ def main(argv=None) -> Path:
 
 
 # -- callbacks ------------------------------------------------------------------------------
-import gymnasium as gym  # noqa: E402
-from stable_baselines3.common.callbacks import BaseCallback, EvalCallback  # noqa: E402
 
 
 class CommandCycle(gym.Wrapper):
     """Evaluation env whose episodes cycle through ``count`` commands spread evenly over the
-    task's command range (as ``python -m eval`` spreads them), so that every evaluation
-    during training scores the whole range. ``restart()`` goes back to the first."""
+    task's command range (``hopper_envs.rollout.command_grid``, as ``python -m eval``
+    spreads them), so that every evaluation during training scores the whole range.
+    ``restart()`` goes back to the first."""
 
     def __init__(self, env: gym.Env, count: int):
         super().__init__(env)
-        self.count, self._next = int(count), 0
+        self._grid, self._next = command_grid(env, int(count)), 0
 
     def restart(self) -> None:
         self._next = 0
 
     def reset(self, *, seed=None, options=None):
-        unwrapped = self.env.unwrapped
-        if options is None and hasattr(unwrapped, "command_options"):
-            fraction = self._next / max(1, self.count - 1) if self.count > 1 else 0.5
-            options = unwrapped.command_options(fraction)
-            self._next = (self._next + 1) % self.count
+        if options is None and self._grid[self._next]:
+            options = self._grid[self._next]
+            self._next = (self._next + 1) % len(self._grid)
         return self.env.reset(seed=seed, options=options)
 
 
@@ -297,17 +291,16 @@ class TaskMetricEvalCallback(EvalCallback):
     Before each evaluation the eval env is re-seeded with ``EVAL_SEED`` and its commands
     restart (``CommandCycle``), so every point of the learning curve scores the same
     starting states and commands, spread over the command range. The task metrics of
-    ``eval/metrics.py`` (e.g. ``apex_error_m``) are computed from the episodes' infos,
+    task's ``TaskSpec`` (e.g. ``apex_error_m``) are computed from the episodes' infos,
     logged as ``eval/<metric>`` and written to ``learning_curve.json`` together with the
     analytic baseline's score on the same episodes.
     """
 
     def __init__(self, env_id: str, env_kwargs: dict, curve_path: Path, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        from eval.metrics import METRICS
-
         self.env_id, self.env_kwargs = env_id, env_kwargs
-        self.metric_fn, self.keys, self.headline = METRICS[env_id]
+        spec = task(env_id)
+        self.metric_fn, self.keys = spec.episode_metrics, spec.metric_info_keys
         self.curve_path = Path(curve_path)
         self._steps: list[dict] = []
         self._episodes: list[dict] = []
@@ -347,11 +340,8 @@ class TaskMetricEvalCallback(EvalCallback):
 
     def _baseline_reference(self) -> dict:
         """The analytic baseline on the episodes the callback evaluates."""
-        from eval.policies import BaselinePolicy
-        from eval.rollout import run_episode, summarize
-
         env = CommandCycle(gym.make(self.env_id, **self.env_kwargs), self.n_eval_episodes)
-        policy = BaselinePolicy(self.env_id)
+        policy = policies.BaselinePolicy(self.env_id)
         episodes = []
         for i in range(self.n_eval_episodes):
             # DummyVecEnv: the first reset takes the seed, later ones continue its stream
@@ -397,8 +387,6 @@ class CheckpointCallback(BaseCallback):
         self._next = None
 
     def _on_step(self) -> bool:
-        from train import runs
-
         if self._next is None:
             self._next = (self.num_timesteps // self.freq + 1) * self.freq
         if self.num_timesteps >= self._next:

@@ -20,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from baselines.hzd.gait import C, H0, Gait, gait_for_speed
-from baselines.hzd.model import B, RabbitModel, pinned_from_mujoco
+from baselines.hzd.model import B, RabbitModel
+from hopper_envs.physics.rabbit import swap_legs
 
 
 @dataclass(frozen=True)
@@ -30,7 +31,6 @@ class HZDGains:
 
     kp: float = 100.0  # 1/s^2
     kd: float = 20.0  # 1/s
-    torque_limit: float = 150.0  # N m, the actuators' limit
 
 
 def hzd_torque(model: RabbitModel, gait: Gait, q, qd, gains: HZDGains = HZDGains()):
@@ -51,15 +51,17 @@ def hzd_torque(model: RabbitModel, gait: Gait, q, qd, gains: HZDGains = HZDGains
 class HZDController:
     """Baseline for ``BipedWalkHZD-v0``; see the module docstring.
 
-    ``act(env)`` reads the unwrapped env's joint state, stance leg and command and returns
-    the normalised (hip1, knee1, hip2, knee2) torques; it never writes simulation state.
+    ``act(env)`` (the ``baselines.Controller`` protocol) reads the unwrapped env's pinned
+    joint state (``env.physics.pinned_state``), stance leg (``env.stance_leg``) and
+    command (``env.target_speed``) and returns the normalised (hip1, knee1, hip2, knee2)
+    torques; it never writes simulation state. The constructor reads the actuators'
+    torque limits from ``env.physics``.
     """
 
     def __init__(self, env, gains: HZDGains = HZDGains(), model: RabbitModel | None = None):
-        self.env = env
         self.gains = gains
         self.model = RabbitModel() if model is None else model
-        self._limits = env.model.actuator_ctrlrange[:, 1].copy()
+        self._limits = env.physics.actuator_limits()  # N m
         self.reset()
 
     def reset(self) -> None:
@@ -71,21 +73,20 @@ class HZDController:
             self._command, self.gait = speed, gait_for_speed(speed)
         return self.gait
 
-    def torques(self, env=None) -> np.ndarray:
+    def torques(self, env) -> np.ndarray:
         """Joint torques in actuator order (hip1, knee1, hip2, knee2), N m, clipped."""
-        env = self.env if env is None else env
         stance = env.stance_leg
-        gait = self.gait_for(env.command[env.command_name])
-        q, qd = pinned_from_mujoco(env.data.qpos, env.data.qvel, stance)
-        u = hzd_torque(self.model, gait, q, qd, self.gains)
-        ordered = u if stance == 0 else u[[2, 3, 0, 1]]
+        gait = self.gait_for(env.target_speed)
+        q, qd = env.physics.pinned_state(stance)
+        u = hzd_torque(self.model, gait, q, qd, self.gains)  # (stance leg, swing leg)
+        ordered = u if stance == 0 else swap_legs(u)
         return np.clip(ordered, -self._limits, self._limits)
 
-    def outputs(self, env=None) -> tuple[np.ndarray, np.ndarray]:
+    def outputs(self, env) -> tuple[np.ndarray, np.ndarray]:
         """``(y, y_dot)`` of the current state (for checks and plots)."""
-        env = self.env if env is None else env
-        q, qd = pinned_from_mujoco(env.data.qpos, env.data.qvel, env.stance_leg)
-        return self.gait_for(env.command[env.command_name]).outputs(q, qd)
+        q, qd = env.physics.pinned_state(env.stance_leg)
+        return self.gait_for(env.target_speed).outputs(q, qd)
 
-    def act(self, env=None) -> np.ndarray:
+    def act(self, env) -> np.ndarray:
+        """The normalised torques (``torques(env)`` over the actuator limits)."""
         return (self.torques(env) / self._limits).astype(np.float32)

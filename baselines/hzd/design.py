@@ -12,7 +12,7 @@ exist. The speed follows from the restricted Poincaré map's fixed point (``gait
 
 Constraints: swing foot on the floor at ``q-``; the commanded average speed; a fixed point
 with ``theta_dot > 0`` through the step and ``delta^2 < 1``; torques within
-``torque_limit``; stance-foot force inside a friction cone of ``mu``, and pushing; the
+``TORQUE_LIMIT``; stance-foot force inside a friction cone of ``mu``, and pushing; the
 swing foot above the floor mid-step; knees not hyper-extended; the new stance foot's
 impulse upwards and the old stance foot lifting off after the impact. Cost: the integral
 of the squared torques over the step, per metre.
@@ -74,7 +74,7 @@ def evaluate(model: RabbitModel, x: np.ndarray) -> dict:
     u2 = np.sum(torques ** 2, axis=1)
     cost = float(np.sum(0.5 * (u2[1:] + u2[:-1]) * dts)) / max(step_length, 1e-3)
     foot_z, fx, fz, knees = [], [], [], []
-    total_mass = model.parameters.total_mass
+    total_mass, g = model.parameters.total_mass, model.parameters.g  # kg, m/s^2
     for theta, rate, acc in zip(thetas, rates, theta_ddot):
         q, dq, ddq = gait.configuration(theta)
         qd, qdd = dq * rate, ddq * rate ** 2 + dq * acc
@@ -95,8 +95,8 @@ def evaluate(model: RabbitModel, x: np.ndarray) -> dict:
         [fixed["sigma2_min"] / 10.0 - 0.05, 0.95 - fixed["delta2"], gait.delta_theta - 0.1,
          step_length - 0.15, impulse[1], lift * 10, float(C @ qd_plus)],
         (TORQUE_LIMIT - np.abs(torques).ravel()) / TORQUE_LIMIT,
-        (MU * fz - np.abs(fx)) / (total_mass * 9.81),
-        (fz - 0.2 * total_mass * 9.81) / (total_mass * 9.81),
+        (MU * fz - np.abs(fx)) / (total_mass * g),
+        (fz - 0.2 * total_mass * g) / (total_mass * g),
         (foot_z[mid] - CLEARANCE) * 10,
         foot_z[1:-1] * 10,
         np.array(knees) - 0.05,

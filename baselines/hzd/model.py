@@ -21,6 +21,7 @@ from dataclasses import astuple, dataclass
 import numpy as np
 
 from baselines.hzd import _generated as gen
+from hopper_envs.analytic import GRAVITY
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,7 @@ class RabbitParameters:
     c_tibia: float = 0.24  # m, knee to tibia COM
     L_tibia: float = 0.4  # m
     armature: float = 50.0 ** 2 * 3.32e-4  # kg m^2, gear ratio^2 x rotor inertia
-    g: float = 9.81  # m/s^2
+    g: float = GRAVITY  # m/s^2
 
     def vector(self) -> tuple[float, ...]:
         """The parameter vector of the generated functions (``PARAMETER_NAMES`` order)."""
@@ -55,6 +56,9 @@ assert tuple(RabbitParameters.__dataclass_fields__) == gen.PARAMETER_NAMES
 
 #: input matrix of the pinned model: the torques act on the four relative joints
 B = np.vstack([np.zeros((1, 4)), np.eye(4)])
+#: torque limit of each joint's actuator, N m (the MJCF's ``ctrlrange``, pinned by
+#: ``tests/test_biped.py``): the analytic model's saturation
+ACTUATOR_TORQUE_LIMIT = 150.0
 #: leg relabelling of the pinned coordinates: (phi, hip_s, knee_s, hip_w, knee_w) -> swap
 RELABEL = np.eye(5)[[0, 3, 4, 1, 2]]
 

@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 
 from baselines.hzd.controller import HZDGains, hzd_torque
 from baselines.hzd.gait import Gait
-from baselines.hzd.model import RabbitModel
+from baselines.hzd.model import ACTUATOR_TORQUE_LIMIT, RabbitModel
 
 
 def designed_state(model: RabbitModel, gait: Gait) -> np.ndarray:
@@ -34,8 +34,8 @@ def step(model: RabbitModel, gait: Gait, x: np.ndarray, gains: HZDGains = HZDGai
     ``RuntimeError`` if the swing foot does not land within ``max_time``."""
     def rhs(t, state):
         q, qd = state[:5], state[5:]
-        u = np.clip(hzd_torque(model, gait, q, qd, gains), -gains.torque_limit,
-                    gains.torque_limit)
+        u = np.clip(hzd_torque(model, gait, q, qd, gains), -ACTUATOR_TORQUE_LIMIT,
+                    ACTUATOR_TORQUE_LIMIT)
         return np.concatenate([qd, model.acceleration(q, qd, u)])
 
     def touchdown(t, state):

@@ -1,4 +1,4 @@
-"""Front-flip sizing: the hopping-robot document's sec. 8-9, with DESIGN §4's correction.
+"""Front-flip sizing: the hopping-robot document's sec. 8-9, with eq. (107)/(109) corrected.
 
 A flip is a sizing problem first. The hop height fixes the flight time (78), the flight time
 the rotation rate a full turn needs (79), the rate and the stance/flight pitch inertias the
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from hopper_envs.analytic.slip import GRAVITY
+from hopper_envs.analytic import GRAVITY
 
 
 def flight_time(hop_height: float) -> float:

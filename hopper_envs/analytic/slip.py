@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-GRAVITY = 9.81  # m/s^2
+from hopper_envs.analytic import GRAVITY  # m/s^2
 
 
 def stance_accelerations(l: float, l_dot: float, theta: float, theta_dot: float,

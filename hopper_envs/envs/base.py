@@ -11,17 +11,22 @@
   step, or a non-finite state, ends the episode with ``info["physics_error"]``;
 * the reward dictionary: ``reward == sum(info["reward_<term>"])`` exactly;
 * keyframe + seeded-noise resets, ``reset(options=...)`` validation, and pickling that
-  keeps the full simulation state, the task state and the random generator.
+  keeps the full simulation state, the task state and the random generator;
+* the observation's layout: a task declares its named fields once
+  (``observation_layout``, an :class:`ObservationLayout`), which gives both
+  ``observation_structure`` and the builder ``_get_obs`` fills by name.
 
 Subclasses implement ``_get_obs``, ``_reward_terms``, ``_is_terminated``, ``_task_info``,
-``_sample_command``/``_command_from_options`` and the task bookkeeping hooks.
+``_sample_command``/``_command_from_options`` and the task bookkeeping hooks
+(``_setup_task`` once after the model is loaded, ``_init_task`` at every reset).
 """
 
 from __future__ import annotations
 
 import copy
+import keyword
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
@@ -36,6 +41,70 @@ DEFAULT_SIZE = 480
 OBS_BOUND = 1e10
 
 
+class ObsField(NamedTuple):
+    """One named field of an observation: a scalar, or a vector of named entries.
+
+    Attributes:
+        name: the builder's keyword; for a scalar also its ``observation_structure`` key.
+        unit: the unit of every entry, or one unit per entry of a vector.
+        entries: a vector's entry names (its ``observation_structure`` keys), in order;
+            empty for a scalar.
+    """
+
+    name: str
+    unit: str | tuple[str, ...]
+    entries: tuple[str, ...] = ()
+
+
+class ObservationLayout:
+    """The fields of a task's observation, declared once, in order.
+
+    ``ObservationLayout(("torso_height", "m"), ObsField("joint_angles", "rad", ("hip1",
+    "knee1")), ...)`` gives ``structure`` (entry name -> index), ``units`` (entry name ->
+    unit) and ``build(**values)``, which returns the observation array from the fields'
+    values passed by name (a vector field takes a flat sequence of its entries' values; a
+    list of floats is the fastest, as ``build`` unpacks it). A missing or unknown field
+    raises ``TypeError``. ``build`` is generated once, as a function whose keyword
+    parameters are the field names, so that filling by name costs about what listing the
+    values in order does (the per-step hot path).
+    """
+
+    def __init__(self, *fields: ObsField | tuple[str, str]):
+        self.fields = tuple(ObsField(*f) for f in fields)
+        names, units = [], []
+        for field in self.fields:
+            if not field.name.isidentifier() or keyword.iskeyword(field.name):
+                raise ValueError(f"observation field name {field.name!r} is not an identifier")
+            entries = field.entries or (field.name,)
+            field_units = (field.unit,) * len(entries) if isinstance(field.unit, str) \
+                else tuple(field.unit)
+            if len(field_units) != len(entries):
+                raise ValueError(f"observation field {field.name!r}: {len(field_units)} "
+                                 f"units for {len(entries)} entries")
+            names.extend(entries)
+            units.extend(field_units)
+        for what, values in (("field", [f.name for f in self.fields]), ("entry", names)):
+            duplicates = sorted({v for v in values if values.count(v) > 1})
+            if duplicates:
+                raise ValueError(f"observation {what} names repeat: {duplicates}")
+        self.names: tuple[str, ...] = tuple(names)
+        self.structure: dict[str, int] = {name: i for i, name in enumerate(names)}
+        self.units: dict[str, str] = dict(zip(names, units))
+        items = ", ".join(f"*{f.name}" if f.entries else f.name for f in self.fields)
+        parameters = ", ".join(f.name for f in self.fields)
+        namespace: dict[str, Any] = {}
+        exec(f"def build(*, {parameters}):\n    return _array([{items}])\n",
+             {"_array": np.array}, namespace)
+        self.build = namespace["build"]
+        self.build.__doc__ = "The observation from its fields, by name: " + parameters
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __repr__(self) -> str:
+        return f"ObservationLayout({', '.join(f.name for f in self.fields)})"
+
+
 class HopperEnvBase(MujocoEnv):
     """Base class: see the module docstring. Not registered by itself."""
 
@@ -45,6 +114,15 @@ class HopperEnvBase(MujocoEnv):
     locked_joints: tuple[str, ...] = ()
     #: keyframe the episode starts from
     start_keyframe: str = "stand"
+    #: the task's observation fields, in order (set by each task)
+    observation_layout: ObservationLayout
+    #: observation entry name -> index (from ``observation_layout``)
+    observation_structure: dict[str, int]
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "observation_layout" in cls.__dict__:
+            cls.observation_structure = cls.observation_layout.structure
 
     def __init__(
         self,
@@ -89,8 +167,13 @@ class HopperEnvBase(MujocoEnv):
         self._action_shape = (self.model.nu,)
         self._last_action = (0.0,) * self.model.nu
         self._start_key = self.model.key(self.start_keyframe).id
+        self._setup_task()
         self._init_task()
         self._obs = self._get_obs()
+        if self._obs.shape != (len(self.observation_layout),):
+            raise RuntimeError(
+                f"{type(self).__name__}: observation of shape {self._obs.shape}, its layout "
+                f"has {len(self.observation_layout)} entries")
         self.observation_space = spaces.Box(
             -OBS_BOUND, OBS_BOUND, shape=self._obs.shape, dtype=np.float64)
 
@@ -109,6 +192,11 @@ class HopperEnvBase(MujocoEnv):
     def actuator_names(self) -> tuple[str, ...]:
         """Names of the actuators, in action order."""
         return tuple(self.model.actuator(i).name for i in range(self.model.nu))
+
+    @property
+    def time(self) -> float:
+        """Simulation time, s."""
+        return self.data.time
 
     # -- step ----------------------------------------------------------------------------
     def step(self, action):
@@ -239,7 +327,14 @@ class HopperEnvBase(MujocoEnv):
     # -- task hooks ----------------------------------------------------------------------
     reward_term_names: tuple[str, ...] = ()
 
+    def _setup_task(self) -> None:
+        """Build the task's helpers (physics accessors, randomisers, cached constants):
+        called once, after the model is loaded and before the first ``_init_task``."""
+        raise NotImplementedError
+
     def _init_task(self, command: dict[str, float] | None = None) -> None:
+        """Start the task's bookkeeping from the current state (every reset, and once at
+        construction with ``command=None``)."""
         raise NotImplementedError
 
     def _task_state(self) -> Any:
@@ -303,22 +398,35 @@ class ScalarCommandMixin:
         return {self.command_name: float(self.np_random.uniform(low, high))}
 
     def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
-        options = {} if options is None else options
         accepted = [self.command_name] if self.command_name else []
-        unknown = set(options) - set(accepted)
-        if unknown:
-            raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
-                             f"accepted: {accepted}")
+        options = check_reset_options(options, accepted)
         if not accepted or self.command_name not in options:
             return None
-        value = options[self.command_name]
         low, high = self._command_range
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
-                or not math.isfinite(value) or not low <= value <= high:
-            raise ValueError(
-                f"reset options: {self.command_name}={value!r} must be a number in "
-                f"[{low}, {high}] (the env's {self.command_name}_range)")
-        return {self.command_name: float(value)}
+        value = check_command_value(self.command_name, options[self.command_name], low, high,
+                                    f"(the env's {self.command_name}_range)")
+        return {self.command_name: value}
+
+
+def check_reset_options(options: dict | None, accepted: list[str]) -> dict:
+    """``reset(options=...)`` with only ``accepted`` keys (``{}`` for None); raise
+    ``ValueError`` naming the unknown ones."""
+    options = {} if options is None else options
+    unknown = set(options) - set(accepted)
+    if unknown:
+        raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
+                         f"accepted: {accepted}")
+    return options
+
+
+def check_command_value(name: str, value, low: float, high: float, source: str) -> float:
+    """A scalar command of ``reset(options=...)``: a finite number in ``[low, high]``, as a
+    float; else ``ValueError`` naming it and ``source`` (where the range comes from)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+            or not math.isfinite(value) or not low <= value <= high:
+        raise ValueError(
+            f"reset options: {name}={value!r} must be a number in [{low}, {high}] {source}")
+    return float(value)
 
 
 def check_nonnegative(name: str, value: float) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hopper_envs.physics.tailed_hopper import GRAVITY, TailedHopperPhysics
+from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
 
 FLIGHT, COMPRESSION, THRUST = "flight", "compression", "thrust"
 
@@ -14,6 +14,8 @@ class HopTracker:
     """Phase and per-hop events, updated once per control step.
 
     Attributes:
+        standing_height: torso height at rest on the ground, m.
+        gravity: magnitude of the model's gravity, m/s^2 (the apex interpolation).
         phase: ``"flight"``, ``"compression"`` (foot down, spring shortening) or
             ``"thrust"`` (foot down, spring lengthening).
         hop_count: apexes seen since reset (one per flight that rises).
@@ -25,6 +27,7 @@ class HopTracker:
     """
 
     standing_height: float
+    gravity: float
     phase: str = FLIGHT
     hop_count: int = 0
     last_apex: float = float("nan")
@@ -54,7 +57,7 @@ class HopTracker:
         self.apex_event = was_flight and phase == FLIGHT and self._z_dot > 0.0 >= z_dot
         if self.apex_event:
             # ballistic interpolation from the previous sample (control steps are 2 ms)
-            apex = self._z + self._z_dot * self._z_dot / (2.0 * GRAVITY)
+            apex = self._z + self._z_dot * self._z_dot / (2.0 * self.gravity)
             self.last_apex = apex - self.standing_height
             self.hop_count += 1
         if self.touchdown_event:

@@ -1,4 +1,5 @@
-"""Attitude reorientation in flight with a 2-DOF extensible tail (``assets/tail3d``)."""
+"""``TailReorient3D-v0``: attitude reorientation in flight with a 2-DOF extensible tail
+(``assets/tail3d``); and the task's episode metrics."""
 
 from __future__ import annotations
 
@@ -10,17 +11,30 @@ import numpy as np
 
 from hopper_envs import rewards
 from hopper_envs.analytic.tail3d import tail_from_motor
-from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, check_nonnegative,
-                                   check_positive)
-from hopper_envs.physics.tail3d import Tail3DPhysics
+from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayout, ObsField,
+                                   check_command_value, check_nonnegative, check_positive,
+                                   check_reset_options)
+from hopper_envs.physics.tail3d import TAIL_JOINTS, Tail3DPhysics
 
 _DEFAULT_XML = "tail3d/scene.xml"
-GRAVITY = 9.81  # m/s^2, the model's option gravity
-SUCCESS_ANGLE = math.radians(5.0)  # rad, attitude error at the end of a successful flight
 _JOINT_LIMIT_MARGIN = 0.1  # fraction of a tail joint's half-range where the limit cost starts
 #: target axis distributions: "sphere" (any axis), "driven" (perpendicular to the tail at
 #: rest, the body axes the tail drives directly), "twist" (along the tail's rest direction)
 AXIS_DISTRIBUTIONS = ("sphere", "driven", "twist")
+_XYZ = ("x", "y", "z")
+_HINGES = slice(0, 2)  # the hinges (pitch, yaw) among TAIL_JOINTS (limit cost, motor map)
+_TWIST = 2  # z_b (along the tail at rest) among the body-frame components (x, y, z)
+
+_OBSERVATION = ObservationLayout(
+    ObsField("body_rotation", "1",
+             tuple(f"body_rotation_{i}{j}" for i in range(3) for j in range(3))),
+    ObsField("body_angular_velocity", "rad/s",
+             tuple(f"body_angular_velocity_{a}" for a in _XYZ)),
+    ObsField("tail_state", ("rad", "rad", "m"), TAIL_JOINTS),
+    ObsField("tail_rates", ("rad/s", "rad/s", "m/s"), tuple(f"{j}_rate" for j in TAIL_JOINTS)),
+    ObsField("attitude_error", "rad", tuple(f"attitude_error_{a}" for a in _XYZ)),
+    ("target_angle", "rad"), ("time_left", "s"),
+)
 
 
 def rotation_vector(target: np.ndarray, quat: np.ndarray) -> np.ndarray:
@@ -161,14 +175,7 @@ class TailReorient3DEnv(HopperEnvBase):
     start_keyframe = "flight"
     command_name = "target_angle"
     reward_term_names = ("attitude", "ctrl", "joint_limit", "terminal")
-    observation_structure = {
-        **{f"body_rotation_{i}{j}": 3 * i + j for i in range(3) for j in range(3)},
-        "body_angular_velocity_x": 9, "body_angular_velocity_y": 10,
-        "body_angular_velocity_z": 11, "tail_pitch": 12, "tail_yaw": 13, "tail_ext": 14,
-        "tail_pitch_rate": 15, "tail_yaw_rate": 16, "tail_ext_rate": 17,
-        "attitude_error_x": 18, "attitude_error_y": 19, "attitude_error_z": 20,
-        "target_angle": 21, "time_left": 22,
-    }
+    observation_layout = _OBSERVATION
 
     def __init__(
         self,
@@ -274,20 +281,12 @@ class TailReorient3DEnv(HopperEnvBase):
         return {"target_angle": angle, "target_axis": self._sample_axis()}
 
     def _command_from_options(self, options: dict | None) -> dict[str, Any] | None:
-        options = {} if options is None else options
-        unknown = set(options) - {"target_angle", "target_axis"}
-        if unknown:
-            raise ValueError(f"reset options: unknown keys {sorted(unknown)}; "
-                             "accepted: ['target_angle', 'target_axis']")
+        options = check_reset_options(options, ["target_angle", "target_axis"])
         command = {}
         if "target_angle" in options:
-            value = options["target_angle"]
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
-                    or not math.isfinite(value) or not 0.0 <= value <= self._max_target_angle:
-                raise ValueError(
-                    f"reset options: target_angle={value!r} must be a number in "
-                    f"[0, {self._max_target_angle}] rad (max_target_angle)")
-            command["target_angle"] = float(value)
+            command["target_angle"] = check_command_value(
+                "target_angle", options["target_angle"], 0, self._max_target_angle,
+                "rad (max_target_angle)")
         if "target_axis" in options:
             try:
                 axis = np.asarray(options["target_axis"], dtype=float)
@@ -311,7 +310,8 @@ class TailReorient3DEnv(HopperEnvBase):
         tail = np.clip(p.tail_state() + self.np_random.uniform(-s, s, size=3), low, high)
         p.set_tail_state(tail)
         self.data.ctrl[:] = tail  # the servos hold the tail where it starts
-        p.set_linear_velocity(np.array([0.0, 0.0, 0.5 * GRAVITY * self._flight_duration]))
+        rise = 0.5 * self._gravity * self._flight_duration  # m/s: the arc ends where it began
+        p.set_linear_velocity(np.array([0.0, 0.0, rise]))
 
     # -- actions -------------------------------------------------------------------------
     def step(self, action):
@@ -319,23 +319,25 @@ class TailReorient3DEnv(HopperEnvBase):
             return super().step(action)
         clipped = self._validate_action(action)
         pitch, yaw = self._tail_from_motor_action(clipped)
-        half = self.physics.tail_range[:2, 1]
+        half = self.physics.tail_range[_HINGES, 1]
         return super().step(np.array([pitch / half[0], yaw / half[1], clipped[2]]))
 
     def _tail_from_motor_action(self, action) -> tuple[float, float]:
-        half = self.physics.tail_range[:2, 1]
+        half = self.physics.tail_range[_HINGES, 1]
         pitch, yaw = tail_from_motor(action[0] * half[0], action[1] * half[1],
                                      self._mechanism_ratio)
         return (float(np.clip(pitch, -half[0], half[0])),
                 float(np.clip(yaw, -half[1], half[1])))
 
     # -- task state ----------------------------------------------------------------------
+    def _setup_task(self) -> None:
+        self.physics = Tail3DPhysics(self.model, self.data)
+        self._tail_half = 0.5 * np.ptp(self.physics.tail_range, axis=1)
+        self._tail_mid = self.physics.tail_range.mean(axis=1)
+        self._force_limit = self.model.actuator_forcerange[:, 1].copy()
+        self._gravity = self.physics.gravity()
+
     def _init_task(self, command: dict[str, Any] | None = None) -> None:
-        if not hasattr(self, "physics"):
-            self.physics = Tail3DPhysics(self.model, self.data)
-            self._tail_half = 0.5 * np.ptp(self.physics.tail_range, axis=1)
-            self._tail_mid = self.physics.tail_range.mean(axis=1)
-            self._force_limit = self.model.actuator_forcerange[:, 1].copy()
         if command is None:  # construction: a placeholder until the first reset
             command = {"target_angle": 0.0, "target_axis": np.array([1.0, 0.0, 0.0])}
         # options may fix the angle or the axis alone: the other one is drawn here
@@ -396,14 +398,18 @@ class TailReorient3DEnv(HopperEnvBase):
 
     def _get_obs(self) -> np.ndarray:
         p = self.physics
-        return np.concatenate([
-            p.body_rotation().ravel(), p.body_angular_velocity(), self._tail, p.tail_rates(),
-            self._error_vec, [self.command["target_angle"], self.time_left]])
+        return _OBSERVATION.build(  # vectors as lists: the builder unpacks them
+            body_rotation=p.body_rotation().ravel().tolist(),
+            body_angular_velocity=p.body_angular_velocity().tolist(),
+            tail_state=self._tail.tolist(), tail_rates=p.tail_rates().tolist(),
+            attitude_error=self._error_vec.tolist(),
+            target_angle=self.command["target_angle"], time_left=self.time_left)
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
         w = self._weights
         forces = self.data.actuator_force / self._force_limit
-        normalised = (self._tail[:2] - self._tail_mid[:2]) / self._tail_half[:2]
+        normalised = ((self._tail[_HINGES] - self._tail_mid[_HINGES])
+                      / self._tail_half[_HINGES])
         final = self._steps == self.flight_steps
         return {
             "attitude": w["attitude"] * rewards.reward_geodesic(self._error) if healthy else 0.0,
@@ -424,10 +430,33 @@ class TailReorient3DEnv(HopperEnvBase):
             "attitude_error_vec": self._error_vec.copy(),
             "target_angle": self.command["target_angle"],
             "target_axis": self._axis.copy(),
-            "twist_error": float(self._error_vec[2]),
-            "tail_pitch": float(tail[0]), "tail_yaw": float(tail[1]),
-            "tail_ext": float(tail[2]),
+            "twist_error": float(self._error_vec[_TWIST]),
+            **{name: float(value) for name, value in zip(TAIL_JOINTS, tail)},
             "angular_momentum": float(np.linalg.norm(self.physics.angular_momentum())),
             "flight_over": self._steps >= self.flight_steps,
             "time": self.data.time,
         }
+
+
+# -- episode metrics -----------------------------------------------------------------------
+# The info keys these read at each step and the table's columns are in the task's row,
+# hopper_envs/tasks.py (metric_info_keys, table_metrics).
+ATTITUDE_SUCCESS_DEG = 5.0  # deg, TailReorient3D success: error at the end of the flight
+
+
+def episode_metrics(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
+    """``attitude_error_deg``: geodesic attitude error at the end of the flight (the last
+    step); ``time_to_5deg_s``: the first time the error is at most 5 degrees (NaN if never,
+    so that the table's mean covers the episodes that get there); ``twist_error_deg``: the
+    final error's component about the tail axis z_b; ``falls``: 1 if the episode ended
+    early (a physics fault); ``success``: no early end and the final error <= 5 degrees."""
+    final = math.degrees(steps[-1]["attitude_error"])
+    reached = [s["time"] for s in steps if math.degrees(s["attitude_error"])
+               <= ATTITUDE_SUCCESS_DEG]
+    falls = 0.0 if truncated_or_full else 1.0
+    return {"attitude_error_deg": final,
+            "time_to_5deg_s": reached[0] if reached else math.nan,
+            "twist_error_deg": abs(math.degrees(steps[-1]["twist_error"])),
+            "target_angle_deg": math.degrees(steps[0]["target_angle"]),
+            "falls": falls,
+            "success": float(falls == 0.0 and final <= ATTITUDE_SUCCESS_DEG)}

@@ -13,6 +13,18 @@ import numpy as np
 JOINTS = ("rootx", "rootz", "rooty", "hip1", "knee1", "hip2", "knee2")
 #: the actuated joints, in action order
 ACTUATED = ("hip1", "knee1", "hip2", "knee2")
+#: the per-leg joints of each leg (0: leg 1, 1: leg 2), (hip, knee)
+LEG_JOINTS = (("hip1", "knee1"), ("hip2", "knee2"))
+#: index permutation of an ``ACTUATED``-ordered vector that swaps the two legs' entries:
+#: (hip1, knee1, hip2, knee2) -> (hip2, knee2, hip1, knee1)
+LEG_SWAP = [ACTUATED.index(n) for n in (*LEG_JOINTS[1], *LEG_JOINTS[0])]
+
+
+def swap_legs(values):
+    """``values`` (last axis in ``ACTUATED`` order: hip1, knee1, hip2, knee2) with the two
+    legs' entries exchanged, e.g. stance/swing-ordered torques or angles -> leg 1/leg 2
+    order when leg 2 is the stance leg. Works on any leading shape."""
+    return np.asarray(values)[..., LEG_SWAP]
 
 
 class RabbitPhysics:
@@ -27,13 +39,22 @@ class RabbitPhysics:
         self._vx, self._vz, self._vpitch = dof["rootx"], dof["rootz"], dof["rooty"]
         self._q_joints = [adr[n] for n in ACTUATED]
         self._v_joints = [dof[n] for n in ACTUATED]
+        # pinned coordinates of the HZD model with leg ``stance`` in stance:
+        # (torso pitch, hip_s, knee_s, hip_w, knee_w)
+        self._q_pinned = [[adr["rooty"], *(adr[n] for n in LEG_JOINTS[s]),
+                           *(adr[n] for n in LEG_JOINTS[1 - s])] for s in (0, 1)]
+        self._v_pinned = [[dof["rooty"], *(dof[n] for n in LEG_JOINTS[s]),
+                           *(dof[n] for n in LEG_JOINTS[1 - s])] for s in (0, 1)]
+        self._q_leg = [[adr[n] for n in LEG_JOINTS[leg]] for leg in (0, 1)]
         self._sensordata = data.sensordata
         self._touch = [int(model.sensor_adr[model.sensor(f"foot{i}_touch").id])
                        for i in (1, 2)]
         self._foot_sites = [model.site(f"foot{i}").id for i in (1, 2)]
         self._foot_radius = float(model.geom_size[model.geom("foot1").id, 0])
         self.torso_body = model.body("torso").id
+        self._knee_bodies = [model.body(n).id for n in ("tibia1", "tibia2")]  # origin: knee
         self.actuator_names = tuple(model.actuator(i).name for i in range(model.nu))
+        self._gravity = float(np.linalg.norm(model.opt.gravity))
 
     # -- base ----------------------------------------------------------------------------
     def hip_x(self) -> float:
@@ -53,6 +74,7 @@ class RabbitPhysics:
         return float(self._qpos_view[self._qpitch])
 
     def torso_pitch_rate(self) -> float:
+        """Torso pitch rate, rad/s."""
         return float(self._qvel_view[self._vpitch])
 
     # -- joints --------------------------------------------------------------------------
@@ -62,8 +84,22 @@ class RabbitPhysics:
         return [float(q[i]) for i in self._q_joints]
 
     def joint_rates(self) -> list[float]:
+        """(hip1, knee1, hip2, knee2) rates, rad/s."""
         v = self._qvel_view
         return [float(v[i]) for i in self._v_joints]
+
+    def leg_joint_angles(self, leg: int) -> tuple[float, float]:
+        """(hip, knee) angles of leg ``leg`` (0 or 1), rad."""
+        q = self._qpos_view
+        hip, knee = self._q_leg[leg]
+        return float(q[hip]), float(q[knee])
+
+    def pinned_state(self, stance: int) -> tuple[np.ndarray, np.ndarray]:
+        """The HZD pinned coordinates ``q = (torso pitch, hip_s, knee_s, hip_w, knee_w)``
+        (rad) and their rates ``q_dot`` (rad/s) with leg ``stance`` (0 or 1) in stance
+        (``baselines.hzd.model``'s coordinates)."""
+        q, v = self._qpos_view, self._qvel_view
+        return q[self._q_pinned[stance]], v[self._v_pinned[stance]]
 
     def joint_power(self) -> float:
         """Sum of |torque x rate| over the actuated joints, W (as of the last step)."""
@@ -80,5 +116,20 @@ class RabbitPhysics:
         p = self.data.site_xpos[self._foot_sites[leg]]
         return float(p[0]), float(p[2]) - self._foot_radius
 
+    def lowest_knee_height(self) -> float:
+        """Height of the lower knee (the tibia bodies' origins) above the floor, m."""
+        xpos = self.data.xpos
+        return min(float(xpos[b, 2]) for b in self._knee_bodies)
+
+    # -- model ---------------------------------------------------------------------------
     def total_mass(self) -> float:
+        """Mass of the whole robot, kg."""
         return float(self.model.body_subtreemass[self.torso_body])
+
+    def gravity(self) -> float:
+        """Magnitude of the model's gravity (``opt.gravity``, along -z), m/s^2."""
+        return self._gravity
+
+    def actuator_limits(self) -> np.ndarray:
+        """Torque limits of the actuators in action order (upper ``ctrlrange``), N m."""
+        return self.model.actuator_ctrlrange[:, 1].copy()

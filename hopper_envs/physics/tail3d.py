@@ -36,6 +36,10 @@ class Tail3DPhysics:
         """Re-read the masses, inertias and lengths (after changing the model)."""
         self.parameters = Tail3DParameters.from_model(self.model)
 
+    def gravity(self) -> float:
+        """Magnitude of the model's gravity (``opt.gravity``, along -z), m/s^2."""
+        return float(np.linalg.norm(self.model.opt.gravity))
+
     # -- body ----------------------------------------------------------------------------
     # The state accessors read qpos/qvel, which are current after mj_step; sensors and
     # derived positions lag them by the last physics step (MuJoCo computes them before it

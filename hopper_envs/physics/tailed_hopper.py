@@ -8,12 +8,40 @@ the model) read as 0.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import mujoco
 import numpy as np
 
 from hopper_envs.analytic.flip import pitch_inertia
 
-GRAVITY = 9.81  # m/s^2, matches the MuJoCo default option gravity
+
+class HopState(NamedTuple):
+    """The hopping tasks' per-step state (``TailedHopperPhysics.hop_state``)."""
+
+    torso_height: float  # m, above the touchdown height (``rootz``)
+    torso_z_velocity: float  # m/s
+    leg_deflection: float  # m, l1 - l01, negative compressed (``leg``)
+    leg_rate: float  # m/s
+    tail_angle: float  # rad, relative to the body, positive up (``tail``)
+    tail_rate: float  # rad/s
+    foot_contact: bool  # the foot's touch sensor reads a force
+
+
+class PlanarState(NamedTuple):
+    """The planar tasks' per-step state besides ``HopState``
+    (``TailedHopperPhysics.planar_state``)."""
+
+    torso_x_velocity: float  # m/s (``rootx``)
+    body_pitch: float  # rad, cumulative, positive nose down (``rooty``)
+    body_pitch_rate: float  # rad/s
+    hip_angle: float  # rad, leg relative to the body (``hip``)
+    hip_rate: float  # rad/s
+
+
+# tuple.__new__ fills a NamedTuple without the generated __new__'s argument handling (the
+# per-step hot path)
+_tuple_new = tuple.__new__
 
 
 class TailedHopperPhysics:
@@ -52,8 +80,13 @@ class TailedHopperPhysics:
 
     def refresh_constants(self) -> None:
         """Re-read the model constants cached for the hot path (after changing the model)."""
+        self._gravity = float(np.linalg.norm(self.model.opt.gravity))
         self._k = float(self.model.jnt_stiffness[self.model.joint("leg").id])
-        self._spring_scale = self._k / (2.0 * self.sprung_mass() * GRAVITY)
+        self._spring_scale = self._k / (2.0 * self.sprung_mass() * self._gravity)
+
+    def gravity(self) -> float:
+        """Magnitude of the model's gravity (``opt.gravity``, along -z), m/s^2."""
+        return self._gravity
 
     # -- structure ---------------------------------------------------------------------
     def has_joint(self, name: str) -> bool:
@@ -163,6 +196,11 @@ class TailedHopperPhysics:
         geom = self.model.geom("tail_mass")
         return float(-geom.pos[0])
 
+    def tail_travel(self) -> float:
+        """Full retraction of the tail slide (upper limit of ``tail_slide``), m. Needs the
+        ``tail_slide`` joint."""
+        return float(self.model.jnt_range[self.model.joint("tail_slide").id][1])
+
     # -- lumped parameters ------------------------------------------------------------
     def total_mass(self) -> float:
         """Mass of the whole robot, kg."""
@@ -198,22 +236,24 @@ class TailedHopperPhysics:
         """Symmetric control limit of actuator ``name`` (N m or N)."""
         return float(self.model.actuator(name).ctrlrange[1])
 
-    def hop_state(self) -> tuple[float, float, float, float, float, float, bool]:
-        """(torso height m, torso z velocity m/s, leg deflection m, leg rate m/s, tail angle
-        rad, tail rate rad/s, foot contact) in one read: the per-step hot path of the
-        hopping tasks. Needs the ``rootz``, ``leg`` and ``tail`` joints."""
+    def hop_state(self) -> HopState:
+        """Torso height and vertical velocity, leg deflection and rate, tail angle and rate
+        and foot contact in one read (``HopState``): the per-step hot path of the hopping
+        tasks. Needs the ``rootz``, ``leg`` and ``tail`` joints."""
         q, v = self._qpos_view, self._qvel_view
-        return (float(q[self._q_rootz]), float(v[self._v_rootz]), float(q[self._q_leg]),
-                float(v[self._v_leg]), float(q[self._q_tail]), float(v[self._v_tail]),
-                self._sensordata[self._touch] > 0.0)
+        return _tuple_new(HopState, (
+            float(q[self._q_rootz]), float(v[self._v_rootz]), float(q[self._q_leg]),
+            float(v[self._v_leg]), float(q[self._q_tail]), float(v[self._v_tail]),
+            self._sensordata[self._touch] > 0.0))
 
-    def planar_state(self) -> tuple[float, ...]:
-        """(torso x velocity m/s, body pitch rad, pitch rate rad/s, hip angle rad, hip rate
-        rad/s) in one read: with ``hop_state`` the hot path of the planar tasks. Needs the
+    def planar_state(self) -> PlanarState:
+        """Torso x velocity, body pitch and pitch rate, hip angle and rate in one read
+        (``PlanarState``): with ``hop_state`` the hot path of the planar tasks. Needs the
         ``rootx``, ``rooty`` and ``hip`` joints."""
         q, v = self._qpos_view, self._qvel_view
-        return (float(v[self._v_rootx]), float(q[self._q_rooty]), float(v[self._v_rooty]),
-                float(q[self._q_hip]), float(v[self._v_hip]))
+        return _tuple_new(PlanarState, (
+            float(v[self._v_rootx]), float(q[self._q_rooty]), float(v[self._v_rooty]),
+            float(q[self._q_hip]), float(v[self._v_hip])))
 
     def leg_world_angle(self) -> float:
         """Leg angle from the vertical in the world, rad (body pitch + hip); positive puts
@@ -232,6 +272,17 @@ class TailedHopperPhysics:
         Needs the ``rootx``, ``rootz`` and ``rooty`` joints."""
         return pitch_inertia(self.model, self.data, self._v_rooty, self._v_rootx,
                              self._v_rootz)
+
+    def pitch_inertia_at(self, retraction: float) -> float:
+        """``pitch_inertia`` at the ``stand`` keyframe with the tail retracted by
+        ``retraction`` (m), kg m^2, computed on a scratch ``MjData`` (the state is not
+        touched). Needs every joint."""
+        model = self.model
+        data = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, data, model.key("stand").id)
+        data.qpos[self._qpos["tail_slide"]] = retraction
+        mujoco.mj_forward(model, data)
+        return type(self)(model, data).pitch_inertia()
 
     def pitch_angular_momentum(self) -> float:
         """Angular momentum of the robot about its centre of mass, pitch (+y) component,
@@ -253,4 +304,4 @@ class TailedHopperPhysics:
                     in_contact: bool) -> float:
         """``energy_apex_estimate`` from given torso height, velocity and deflection."""
         spring = self._spring_scale * deflection * deflection if in_contact else 0.0
-        return z + z_dot * z_dot / (2.0 * GRAVITY) + spring
+        return z + z_dot * z_dot / (2.0 * self._gravity) + spring

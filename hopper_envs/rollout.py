@@ -1,4 +1,10 @@
-"""One loop for every policy: seeded episodes, per-step records, episode metrics."""
+"""One loop for every policy: seeded episodes, per-step records, episode metrics.
+
+A policy here is anything with ``reset(env, seed)`` and ``act(env, observation) ->
+action`` (``train.policies``: the baseline, zero, random and learned policies). Evaluation
+(``python -m eval``) and the evaluations during training both run their episodes through
+``run_episode``, on the commands of ``command_grid``.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from eval.metrics import METRICS
+from hopper_envs.tasks import task
 
 
 @dataclass
@@ -29,19 +35,26 @@ class Episode:
                 "physics_error": self.physics_error, **self.metrics}
 
 
+def command_fractions(episodes: int) -> list[float]:
+    """Where episode i's command lies in the command range: i / (N - 1), evenly from the
+    low end to the high end; the middle for a single episode."""
+    return np.linspace(0.0, 1.0, episodes).tolist() if episodes > 1 else [0.5]
+
+
 def command_grid(env, episodes: int) -> list[dict]:
-    """Reset options spreading the episodes' commands evenly over the command range."""
+    """Reset options spreading the episodes' commands evenly over the command range
+    (``command_fractions``); empty options for a task without a command."""
     unwrapped = env.unwrapped
     if not hasattr(unwrapped, "command_options"):
         return [{} for _ in range(episodes)]
-    fractions = np.linspace(0.0, 1.0, episodes) if episodes > 1 else [0.5]
-    return [unwrapped.command_options(f) for f in fractions]
+    return [unwrapped.command_options(f) for f in command_fractions(episodes)]
 
 
 def run_episode(env, policy, env_id: str, seed: int, options: dict,
                 on_step=None) -> Episode:
     """Run one episode; ``on_step(env, obs, info)`` is called after reset and each step."""
-    metric_fn, keys, _ = METRICS[env_id]
+    spec = task(env_id)
+    metric_fn, keys = spec.episode_metrics, spec.metric_info_keys
     episode = Episode(seed=seed, options=options)
     observation, info = env.reset(seed=seed, options=options or None)
     if not options:  # record the command the env drew

@@ -1,24 +1,38 @@
-"""Walking tasks of the RABBIT 5-link biped (``assets/rabbit``)."""
+"""Walking tasks of the RABBIT 5-link biped (``assets/rabbit``): ``BipedWalkHZD-v0`` and
+``BipedWalkHZDPerturbed-v0`` (pushes and dynamics randomisation); and their episode
+metrics."""
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any
 
 import numpy as np
 
 from hopper_envs import rewards
-from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ScalarCommandMixin,
-                                   check_nonnegative, check_positive, check_range)
+from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayout, ObsField,
+                                   ScalarCommandMixin, check_nonnegative, check_positive,
+                                   check_range)
 from hopper_envs.envs.pushes import PushSchedule
 from hopper_envs.envs.randomization import LinkMassFrictionRandomizer
-from hopper_envs.physics.rabbit import RabbitPhysics
+from hopper_envs.physics.rabbit import ACTUATED, RabbitPhysics
 
 _DEFAULT_XML = "rabbit/scene.xml"
 _LINKS = ("torso", "femur1", "tibia1", "femur2", "tibia2")
 #: theta+ and theta- (rad) of the 0.8 m/s designed gait (baselines/hzd/gaits/walk_0.80.json):
 #: the stance leg's absolute angle just after and just before an impact
 NOMINAL_PHASE_RANGE = (-0.288370, 0.360120)
+_KNEE_FALL_HEIGHT = 0.05  # m, a knee this close to the floor is a fall
+_STANCE_SWITCH_PHASE = 0.5  # 1, the swing foot's touchdown switches legs past this phase
+
+_OBSERVATION = ObservationLayout(
+    ObsField("joint_angles", "rad", ACTUATED),
+    ObsField("joint_rates", "rad/s", tuple(f"{name}_rate" for name in ACTUATED)),
+    ("torso_pitch", "rad"), ("torso_pitch_rate", "rad/s"), ("hip_height", "m"),
+    ("hip_x_velocity", "m/s"), ("hip_z_velocity", "m/s"), ("stance_leg", "0/1"),
+    ("phase", "1"), ("forward_velocity_filtered", "m/s"), ("target_speed", "m/s"),
+)
 
 
 class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
@@ -93,6 +107,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     ``reward_<term>``; ``stance_leg``, ``step_count``, ``phase``, ``x_position`` (hip, m),
     ``forward_speed`` and ``forward_speed_filtered`` (m/s), ``torso_pitch`` (rad),
     ``hip_height`` (m), ``joint_power`` (sum of |torque x rate|, W), ``total_mass`` (kg),
+    ``gravity`` (the model's, m/s^2),
     ``target_speed``, ``fallen``, ``stalled``, ``time`` (s), ``push_force`` (N, the
     horizontal force on the torso during the coming step), ``push_count``,
     ``dr_<link>_mass`` (kg), ``dr_friction``, ``physics_error``.
@@ -131,12 +146,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     start_keyframe = "gait_start"
     command_name = "target_speed"
     reward_term_names = ("speed", "upright", "torque", "alive")
-    observation_structure = {
-        "hip1": 0, "knee1": 1, "hip2": 2, "knee2": 3, "hip1_rate": 4, "knee1_rate": 5,
-        "hip2_rate": 6, "knee2_rate": 7, "torso_pitch": 8, "torso_pitch_rate": 9,
-        "hip_height": 10, "hip_x_velocity": 11, "hip_z_velocity": 12, "stance_leg": 13,
-        "phase": 14, "forward_velocity_filtered": 15, "target_speed": 16,
-    }
+    observation_layout = _OBSERVATION
 
     def __init__(
         self,
@@ -208,16 +218,17 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         return self._stance
 
     # -- task state ----------------------------------------------------------------------
+    def _setup_task(self) -> None:
+        self.physics = RabbitPhysics(self.model, self.data)
+        self._randomizer = LinkMassFrictionRandomizer(
+            self.model, _LINKS, ("foot1", "foot2", "floor"), self._mass_scale, self._friction)
+        self._dr_draw = self._randomizer.draw_nominal()
+        self._dr_info = self._randomizer.info(self._dr_draw)
+        # the speed filter's blend per control step
+        self._speed_blend = min(1.0, self.dt / self._speed_filter_time)
+        self._gravity = self.physics.gravity()
+
     def _init_task(self, command: dict[str, float] | None = None) -> None:
-        if not hasattr(self, "physics"):
-            self.physics = RabbitPhysics(self.model, self.data)
-            self._randomizer = LinkMassFrictionRandomizer(
-                self.model, _LINKS, ("foot1", "foot2", "floor"), self._mass_scale,
-                self._friction)
-            self._dr_draw = self._randomizer.draw_nominal()
-            self._dr_info = self._randomizer.info(self._dr_draw)
-            self._speed_blend = min(1.0, self.dt / self._speed_filter_time)
-            self._knee_bodies = [self.model.body(n).id for n in ("tibia1", "tibia2")]
         if command is None:
             command = {self.command_name: float(np.mean(self._command_range))}
         self.command = dict(command)
@@ -262,7 +273,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     def _update_task(self) -> None:
         p = self.physics
         swing = 1 - self._stance
-        if p.foot_touch(swing) and self._phase_of(self._stance) > 0.5:
+        if p.foot_touch(swing) and self._phase_of(self._stance) > _STANCE_SWITCH_PHASE:
             self._stance = swing
             self._step_count += 1
             self._last_step_time = self.data.time
@@ -271,8 +282,9 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self._refresh()
 
     def _phase_of(self, stance: int) -> float:
-        angles = self.physics.joint_angles()
-        theta = self.physics.torso_pitch() + angles[2 * stance] + 0.5 * angles[2 * stance + 1]
+        """The normalised phase with leg ``stance`` in stance (see the observation)."""
+        hip, knee = self.physics.leg_joint_angles(stance)
+        theta = self.physics.torso_pitch() + hip + 0.5 * knee
         low, high = self._phase_range
         return (theta - low) / (high - low)
 
@@ -282,7 +294,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self._phase = self._phase_of(self._stance)
         self._pitch = p.torso_pitch()
         self._hip_height = p.hip_height()
-        knees_low = min(float(self.data.xpos[b, 2]) for b in self._knee_bodies) < 0.05
+        knees_low = p.lowest_knee_height() < _KNEE_FALL_HEIGHT
         self._fallen = bool(self._hip_height < self._fall_height
                             or abs(self._pitch) > self._fall_pitch or knees_low)
         self._stalled = self.data.time - self._last_step_time > self._stall_time
@@ -291,9 +303,13 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     def _get_obs(self) -> np.ndarray:
         p = self.physics
         vx, vz = p.hip_velocity()
-        return np.array([*p.joint_angles(), *p.joint_rates(), self._pitch,
-                         p.torso_pitch_rate(), self._hip_height, vx, vz, float(self._stance),
-                         self._phase, self._speed_average, self.command["target_speed"]])
+        return _OBSERVATION.build(
+            joint_angles=p.joint_angles(), joint_rates=p.joint_rates(),
+            torso_pitch=self._pitch, torso_pitch_rate=p.torso_pitch_rate(),
+            hip_height=self._hip_height,
+            hip_x_velocity=vx, hip_z_velocity=vz, stance_leg=float(self._stance),
+            phase=self._phase, forward_velocity_filtered=self._speed_average,
+            target_speed=self.command["target_speed"])
 
     def is_fallen(self) -> bool:
         """Hip below ``fall_height``, torso pitch beyond ``fall_pitch`` or a knee at the
@@ -332,6 +348,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
             "hip_height": self._hip_height,
             "joint_power": p.joint_power(),
             "total_mass": self._total_mass,
+            "gravity": self._gravity,
             "target_speed": self.command["target_speed"],
             "fallen": self._fallen,
             "stalled": self._stalled,
@@ -355,3 +372,34 @@ class BipedWalkHZDPerturbedEnv(BipedWalkHZDEnv):
                          push_interval_range=push_interval_range,
                          link_mass_scale_range=link_mass_scale_range,
                          friction_range=friction_range, **kwargs)
+
+
+# -- episode metrics -----------------------------------------------------------------------
+# The info keys these read at each step and the table's columns are in the task's row,
+# hopper_envs/tasks.py (metric_info_keys, table_metrics).
+SPEED_TOLERANCE_REL = 0.10  # BipedWalkHZD: the baseline's target, speed within 10 %
+
+
+def episode_metrics(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
+    """``distance_m``: hip displacement over the episode; ``speed_mps``: that divided by
+    the episode's duration; ``speed_error_rel``: |speed - command| / command;
+    ``cost_of_transport``: the joints' absolute mechanical work, sum |tau q_dot| dt, over
+    m g distance, g the model's gravity ``info["gravity"]`` (nan when the robot did not
+    advance); ``falls``: 1 if the episode ended early (a fall, a stall, i.e. no step for
+    the env's ``stall_time``, or a physics fault); ``success``: no early end, i.e. walking
+    through the whole episode."""
+    command = steps[0]["target_speed"]
+    times = np.array([s["time"] for s in steps])
+    dts = np.diff(np.concatenate([[times[0] - (times[1] - times[0]) if len(times) > 1
+                                   else 0.0], times]))
+    distance = steps[-1]["x_position"] - steps[0]["x_position"]
+    duration = times[-1] - times[0]
+    speed = distance / duration if duration > 0 else 0.0
+    work = float(np.sum(np.array([s["joint_power"] for s in steps]) * dts))
+    weight = steps[0]["total_mass"] * steps[0]["gravity"]
+    cot = work / (weight * distance) if distance > 0.05 else math.nan
+    falls = 0.0 if truncated_or_full else 1.0
+    return {"distance_m": float(distance), "speed_mps": float(speed),
+            "speed_error_rel": float(abs(speed - command) / command),
+            "cost_of_transport": float(cot), "falls": falls,
+            "steps": float(steps[-1]["step_count"]), "success": float(falls == 0.0)}

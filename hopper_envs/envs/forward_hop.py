@@ -1,0 +1,325 @@
+"""``ForwardHop-v0``: the planar tailed hopper hops forward at a commanded speed, body
+upright; and the task's episode metrics."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from hopper_envs import rewards
+from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonnegative,
+                                   check_positive, check_range)
+from hopper_envs.envs.randomization import DynamicsRandomizer, DynamicsRanges
+from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
+
+_OBSERVATION = ObservationLayout(
+    ("torso_height", "m"), ("forward_velocity_filtered", "m/s"), ("torso_z_velocity", "m/s"),
+    ("body_pitch", "rad"), ("body_pitch_rate", "rad/s"), ("hip_angle", "rad"),
+    ("hip_rate", "rad/s"), ("leg_deflection", "m"), ("leg_rate", "m/s"),
+    ("tail_angle", "rad"), ("tail_rate", "rad/s"), ("foot_contact", "0/1"),
+    ("stance_duration", "s"), ("target_speed", "m/s"),
+)
+
+
+class ForwardHopEnv(TailedHopperEnv):
+    r"""
+    ## Description
+
+    The tailed hopper of ``assets/tailed_hopper`` free in the sagittal plane: body x, z and
+    pitch, an actuated hip and an actuated tail (the tail slide is locked). The task is to
+    hop forward at a commanded speed with the body upright. The robot has no leg thrust
+    actuator: the hop is kept up by swinging the tail in phase with the spring (energy
+    pumping), speed comes from where the foot is placed, and attitude from the hip in
+    stance and the tail in flight (Raibert-style hopping, the hopping-robot document's
+    sec. 3.2).
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``; finite values outside [-1, 1] are clipped.
+
+    | Num | Action      | Scaled to     | Actuator |
+    |-----|-------------|---------------|----------|
+    | 0   | hip torque  | [-10, 10] N m (``hip_torque_limit``) | ``hip``  |
+    | 1   | tail torque | [-10, 10] N m | ``tail`` |
+
+    The hip motor's peak is 20 N m (sized for ``FrontFlip-v0``); hopping uses a task limit
+    of 10 N m of it.
+
+    ## Observation Space
+
+    ``Box(-1e10, 1e10, (14,), float64)``; indices by name in ``observation_structure``.
+
+    | Num | Observation                                               | Unit  |
+    |-----|-----------------------------------------------------------|-------|
+    | 0   | torso height above the touchdown height (``rootz``)        | m     |
+    | 1   | torso forward velocity, filtered over ``speed_filter_time`` | m/s |
+    | 2   | torso vertical velocity                                   | m/s   |
+    | 3   | body pitch (``rooty``), cumulative, positive nose down    | rad   |
+    | 4   | body pitch rate                                           | rad/s |
+    | 5   | hip angle (``hip``), leg relative to body                 | rad   |
+    | 6   | hip rate                                                  | rad/s |
+    | 7   | leg spring deflection, negative compressed                | m     |
+    | 8   | leg spring rate                                           | m/s   |
+    | 9   | tail angle relative to the body, positive up              | rad   |
+    | 10  | tail rate                                                 | rad/s |
+    | 11  | foot contact flag                                         | 0/1   |
+    | 12  | duration of the latest stance (pi/omega before the first) | s     |
+    | 13  | commanded forward speed                                   | m/s   |
+
+    ## Rewards
+
+    Additive and weighted; ``reward == sum(info["reward_<term>"])``:
+
+    - ``reward_speed``: ``speed_weight * exp(-((v - v*) / speed_tolerance)^2)``, ``v`` the
+      torso's forward velocity averaged over ``speed_filter_time`` (a first-order filter:
+      within a hop the velocity swings by about +-0.3 m/s), ``v*`` the command.
+    - ``reward_upright``: ``upright_weight * exp(-(pitch / pitch_tolerance)^2)``.
+    - ``reward_alive``: ``healthy_reward`` per step, 0 on the step that ends the episode.
+    - ``reward_ctrl``: ``-ctrl_cost_weight * sum(action^2)`` on the clipped action.
+
+    ## Starting State
+
+    Keyframe ``drop`` (torso 0.08 m above touchdown height, level, at rest) plus uniform
+    noise of ``reset_noise_scale`` on every qpos and qvel entry. The command is drawn
+    uniformly from ``target_speed_range`` or set with
+    ``reset(options={"target_speed": v})``. With domain randomisation enabled, the leg
+    stiffness, torso mass, tail mass and friction are drawn from their ranges around the
+    nominal model at every reset (never compounding), and reported in ``info["dr_*"]``.
+
+    ## Episode End
+
+    - Termination (``is_fallen``): the body pitch leaves ``[-fall_pitch, fall_pitch]``, the
+      torso touches the floor, or the torso drops ``fall_height`` below its touchdown
+      height; or a physics fault (``info["physics_error"]``).
+    - Truncation: 10 s (5000 steps) through ``max_episode_steps`` in the registration.
+
+    ## Info
+
+    ``reward_<term>``; ``phase``, ``hop_count``, ``stance_duration`` (s), ``x_position``
+    (m), ``forward_speed`` and ``forward_speed_filtered`` (m/s), ``body_pitch`` (rad), ``target_speed``, ``fallen``,
+    ``last_apex_height`` (m, 0 until the first apex), ``time`` (s), ``dr_leg_stiffness``
+    (N/m), ``dr_body_mass``, ``dr_tail_mass`` (kg), ``dr_friction``, ``physics_error``.
+
+    ## Arguments
+
+    | Parameter                   | Type  | Default       | Description |
+    |-----------------------------|-------|---------------|-------------|
+    | ``xml_file``                | str   | ``"tailed_hopper/scene.xml"`` | model |
+    | ``frame_skip``              | int   | 8             | physics steps (0.25 ms) per control step: 500 Hz |
+    | ``target_speed_range``      | pair  | (0.0, 1.0)    | commanded forward speed, m/s |
+    | ``speed_weight``            | float | 1.0           | weight of ``reward_speed`` |
+    | ``speed_tolerance``         | float | 0.1           | width of the speed reward, m/s |
+    | ``speed_filter_time``       | float | 0.3           | time constant of the forward-speed filter, s |
+    | ``upright_weight``          | float | 0.25          | weight of ``reward_upright`` |
+    | ``pitch_tolerance``         | float | 0.25          | width of the upright reward, rad |
+    | ``healthy_reward``          | float | 0.5           | per-step alive reward |
+    | ``ctrl_cost_weight``        | float | 0.05          | weight of the control cost |
+    | ``fall_pitch``              | float | 0.8           | pitch beyond which the robot has fallen, rad |
+    | ``fall_height``             | float | 0.12          | torso drop below touchdown height that counts as a fall, m |
+    | ``hip_torque_limit``        | float | 10.0          | task limit on the hip torque, N m (at most the motor's 20) |
+    | ``leg_stiffness_scale_range`` | pair | (1, 1)      | factor on k drawn per episode |
+    | ``body_mass_scale_range``   | pair  | (1, 1)        | factor on the torso mass and inertia |
+    | ``tail_mass_scale_range``   | pair  | (1, 1)        | factor on the tail mass |
+    | ``friction_range``          | pair or None | None   | foot-floor friction coefficient drawn per episode |
+    | ``reset_noise_scale``       | float | 0.01          | half-width of the reset noise |
+    | ``render_mode``, ``width``, ``height``, ``camera_name`` | | | as in ``VerticalHop-v0`` |
+
+    ## Version History
+
+    - v0: initial version (hopper_envs 0.1.0).
+    """
+
+    locked_joints = ("tail_slide",)
+    start_keyframe = "drop"
+    command_name = "target_speed"
+    reward_term_names = ("speed", "upright", "alive", "ctrl")
+    observation_layout = _OBSERVATION
+
+    def __init__(
+        self,
+        xml_file: str = DEFAULT_XML,
+        frame_skip: int = 8,
+        target_speed_range: tuple[float, float] = (0.0, 1.0),
+        speed_weight: float = 1.0,
+        speed_tolerance: float = 0.1,
+        speed_filter_time: float = 0.3,
+        upright_weight: float = 0.25,
+        pitch_tolerance: float = 0.25,
+        healthy_reward: float = 0.5,
+        ctrl_cost_weight: float = 0.05,
+        fall_pitch: float = 0.8,
+        fall_height: float = 0.12,
+        hip_torque_limit: float = 10.0,
+        leg_stiffness_scale_range: tuple[float, float] = (1.0, 1.0),
+        body_mass_scale_range: tuple[float, float] = (1.0, 1.0),
+        tail_mass_scale_range: tuple[float, float] = (1.0, 1.0),
+        friction_range: tuple[float, float] | None = None,
+        reset_noise_scale: float = 0.01,
+        render_mode: str | None = None,
+        width: int = DEFAULT_SIZE,
+        height: int = DEFAULT_SIZE,
+        camera_name: str = "side",
+        default_camera_config: dict[str, float] | None = None,
+    ):
+        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        target_speed_range = check_range("target_speed_range", target_speed_range)
+        for name in ("speed_weight", "upright_weight", "healthy_reward", "ctrl_cost_weight",
+                     "fall_height"):
+            check_nonnegative(name, locals()[name])
+        for name in ("speed_tolerance", "speed_filter_time", "pitch_tolerance", "fall_pitch",
+                     "hip_torque_limit"):
+            check_positive(name, locals()[name])
+        self._weights = {"speed": float(speed_weight), "upright": float(upright_weight),
+                         "alive": float(healthy_reward), "ctrl": float(ctrl_cost_weight)}
+        self._speed_tolerance = float(speed_tolerance)
+        self._speed_filter_time = float(speed_filter_time)
+        self._pitch_tolerance = float(pitch_tolerance)
+        self._fall_pitch, self._fall_height = float(fall_pitch), float(fall_height)
+        self._dr_ranges = DynamicsRanges.checked(
+            leg_stiffness_scale_range=leg_stiffness_scale_range,
+            body_mass_scale_range=body_mass_scale_range,
+            tail_mass_scale_range=tail_mass_scale_range, friction_range=friction_range)
+        try:
+            super().__init__(
+                command_range=target_speed_range, xml_file=xml_file, frame_skip=frame_skip,
+                reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
+                height=height, camera_name=camera_name,
+                default_camera_config=default_camera_config,
+                actuator_limits={"hip": hip_torque_limit},
+            )
+        except ValueError as exc:
+            if "actuator_limits" not in str(exc):
+                raise
+            raise ValueError(f"hip_torque_limit={hip_torque_limit!r}: {exc}") from exc
+
+    @property
+    def target_speed(self) -> float:
+        """Commanded forward speed, m/s."""
+        return self.command["target_speed"]
+
+    # -- task state ----------------------------------------------------------------------
+    def _setup_task(self) -> None:
+        super()._setup_task()
+        self._randomizer = DynamicsRandomizer(self.model, self._dr_ranges)
+        self._dr_draw = self._randomizer.draw_nominal()
+        self._dr_info = self._randomizer.info(self._dr_draw)
+        # the speed filter's blend per control step
+        self._speed_blend = min(1.0, self.dt / self._speed_filter_time)
+
+    def _init_task(self, command: dict[str, float] | None = None) -> None:
+        super()._init_task(command)
+        self._speed_average = self.physics.torso_x_velocity()
+        self._update_planar()
+
+    def _randomize_dynamics(self) -> None:
+        if self._randomizer.enabled:
+            self._dr_draw = self._randomizer.draw(self.np_random)
+            self._randomizer.apply(self.data, self._dr_draw)
+            self._dr_info = self._randomizer.info(self._dr_draw)
+            self.physics.refresh_constants()
+
+    def _task_state(self) -> dict[str, Any]:
+        return {**super()._task_state(), "planar": self._planar, "dr_draw": self._dr_draw,
+                "speed_average": self._speed_average, "fallen": self._fallen}
+
+    def _restore_task_state(self, state: dict[str, Any]) -> None:
+        super()._restore_task_state(state)
+        self._planar = state["planar"]
+        self._speed_average = state["speed_average"]
+        self._fallen = state["fallen"]
+        self._dr_draw = dict(state["dr_draw"])
+        if self._randomizer.enabled:
+            self._randomizer.apply(self.data, self._dr_draw)
+            self.physics.refresh_constants()
+            self._refresh_nominal_stance()
+        self._dr_info = self._randomizer.info(self._dr_draw)
+
+    def _update_task(self) -> None:
+        super()._update_task()
+        self._update_planar()
+
+    def _update_planar(self) -> None:
+        planar = self._planar = self.physics.planar_state()
+        self._speed_average += self._speed_blend * (planar.torso_x_velocity
+                                                    - self._speed_average)
+        self._fallen = self._check_fallen()
+
+    # -- observation, reward, termination ------------------------------------------------
+    def _get_obs(self) -> np.ndarray:
+        s, planar = self._hop, self._planar
+        return _OBSERVATION.build(
+            torso_height=s.torso_height, forward_velocity_filtered=self._speed_average,
+            torso_z_velocity=s.torso_z_velocity, body_pitch=planar.body_pitch,
+            body_pitch_rate=planar.body_pitch_rate, hip_angle=planar.hip_angle,
+            hip_rate=planar.hip_rate, leg_deflection=s.leg_deflection, leg_rate=s.leg_rate,
+            tail_angle=s.tail_angle, tail_rate=s.tail_rate,
+            foot_contact=1.0 if s.foot_contact else 0.0,
+            stance_duration=self.stance_estimate, target_speed=self.command["target_speed"])
+
+    def is_fallen(self) -> bool:
+        """Body pitch beyond ``fall_pitch``, torso on the floor, or torso too low (as of the
+        latest step)."""
+        return self._fallen
+
+    def _check_fallen(self) -> bool:
+        return (abs(self._planar.body_pitch) > self._fall_pitch
+                or self._hop.torso_height < -self._fall_height
+                or self.physics.torso_touches_ground())
+
+    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        healthy = healthy and not self.is_fallen()
+        w = self._weights
+        speed_error = self._speed_average - self.command["target_speed"]
+        return {
+            "speed": w["speed"] * rewards.gaussian_tracking(speed_error, self._speed_tolerance),
+            "upright": w["upright"] * rewards.gaussian_tracking(self._planar.body_pitch,
+                                                                self._pitch_tolerance),
+            "alive": w["alive"] * rewards.reward_alive(healthy),
+            "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
+        }
+
+    def _is_terminated(self) -> bool:
+        return self.is_fallen()
+
+    def _task_info(self) -> dict[str, Any]:
+        hops, planar = self._hops, self._planar
+        return {
+            "phase": hops.phase,
+            "hop_count": hops.hop_count,
+            "stance_duration": self.stance_estimate,
+            "x_position": self.physics.torso_x(),
+            "forward_speed": planar.torso_x_velocity,
+            "forward_speed_filtered": self._speed_average,
+            "body_pitch": planar.body_pitch,
+            "target_speed": self.command["target_speed"],
+            "fallen": self.is_fallen(),
+            "last_apex_height": hops.last_apex if hops.hop_count else 0.0,
+            "time": self.data.time,
+            **self._dr_info,
+        }
+
+
+# -- episode metrics -----------------------------------------------------------------------
+# The info keys these read at each step and the table's columns are in the task's row,
+# hopper_envs/tasks.py (metric_info_keys, table_metrics).
+SPEED_SUCCESS = 0.1  # m/s, ForwardHop success: speed error at most this, and no fall
+
+
+def episode_metrics(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
+    """``speed_error_mps``: |mean forward speed over the second half of the episode -
+    command| (the torso's displacement over that half divided by its duration);
+    ``pitch_rms_rad``: RMS body pitch over the episode; ``falls``: 1 if it ended early;
+    ``success``: no fall and ``speed_error_mps <= 0.1``."""
+    command = steps[0]["target_speed"]
+    half = len(steps) // 2
+    first, last = steps[half], steps[-1]
+    duration = last["time"] - first["time"]
+    speed = (last["x_position"] - first["x_position"]) / duration if duration > 0 else 0.0
+    error = abs(speed - command)
+    pitch = float(np.sqrt(np.mean(np.square([s["body_pitch"] for s in steps]))))
+    falls = 0.0 if truncated_or_full else 1.0
+    return {"speed_error_mps": float(error), "mean_speed_mps": float(speed),
+            "pitch_rms_rad": pitch, "falls": falls,
+            "hops": float(steps[-1]["hop_count"]),
+            "success": float(falls == 0.0 and error <= SPEED_SUCCESS)}

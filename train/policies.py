@@ -1,0 +1,218 @@
+"""Making the envs policies act in, and loading policies: one module for training and
+evaluation.
+
+``make_env`` builds an env of the suite as a run trains and evaluates it (the residual on
+the env's baseline for a residual run); ``load_policy`` loads a trained run (or a model
+inside one) with its normalisation statistics and recipe; the ``Policy`` classes (baseline,
+zero, random, learned) are what ``hopper_envs.rollout.run_episode`` runs, in
+``python -m eval`` and in the evaluations during training. ``SHIPPED`` is the folder of the
+shipped policies (``python -m train.ship`` writes into it). No torch or
+stable-baselines3 import until a learned policy is loaded.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import hopper_envs  # noqa: F401  (registers the environments)
+from baselines.residual import BaselineResidual
+from hopper_envs.tasks import task
+from train.runs import run_folder_of
+
+#: the shipped policies, ``<Env>/<name>/`` run folders (in the wheel: the ``eval`` package)
+SHIPPED = Path(__file__).resolve().parents[1] / "eval" / "policies"
+
+
+def make_env(env_id: str, env_kwargs: dict | None = None, residual: bool = False,
+             residual_scale: float = 0.0, **make_kwargs) -> gym.Env:
+    """``gym.make`` the env, wrapped in the residual on its baseline when ``residual``."""
+    env = gym.make(env_id, **(env_kwargs or {}), **make_kwargs)
+    return BaselineResidual(env, residual_scale) if residual else env
+
+
+
+@dataclass
+class LoadedPolicy:
+    """A trained policy with what it needs to act: model, obs normalisation, env recipe."""
+
+    model: object
+    obs_mean: np.ndarray | None
+    obs_var: np.ndarray | None
+    clip_obs: float
+    epsilon: float
+    meta: dict
+    run_dir: Path | None = None  #: the run folder the model belongs to
+    folder: Path | None = None  #: the folder of the model (``final``, ``checkpoints/step_N``)
+
+    def normalize(self, observation: np.ndarray) -> np.ndarray:
+        if self.obs_mean is None:
+            return observation
+        z = (observation - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon)
+        return np.clip(z, -self.clip_obs, self.clip_obs)
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        action, _ = self.model.predict(self.normalize(observation), deterministic=True)
+        return action
+
+    def make_env(self, **make_kwargs) -> gym.Env:
+        m = self.meta
+        return make_env(m["env_id"], m.get("env_kwargs"), m["residual"],
+                        m.get("residual_scale", 0.0), **make_kwargs)
+
+
+def load_policy(path: str | Path, subdir: str = "final") -> LoadedPolicy:
+    """Load a run folder (its ``final`` model by default), a model folder inside one
+    (``best``, ``checkpoints/step_N``) or a ``model.zip`` anywhere in it.
+
+    Raises ``FileNotFoundError`` when ``path`` is none of these and ``ValueError`` when the
+    model or its normalisation statistics do not load (e.g. a truncated file); both name
+    ``path``.
+    """
+    import pickle
+
+    from stable_baselines3 import PPO, SAC
+
+    path = Path(path)
+    run_dir = run_folder_of(path) if path.exists() else None
+    if run_dir is None:
+        what = "no run.json in it or the folders above" if path.exists() else "no such file"
+        raise FileNotFoundError(f"policy={str(path)!r}: not a run folder, a model folder or "
+                                f"a model .zip of one ({what})")
+    if path.is_dir():
+        folder = path / subdir if path.resolve() == run_dir and (path / subdir).is_dir() \
+            else path
+        zip_file = next((folder / n for n in ("model.zip", "best_model.zip")
+                         if (folder / n).is_file()), None)
+    else:
+        folder, zip_file = path.parent, path
+    if zip_file is None:
+        raise FileNotFoundError(f"policy={str(path)!r}: no model.zip in {folder}")
+    meta = json.loads((run_dir / "run.json").read_text())
+    algo = {"ppo": PPO, "sac": SAC}[meta["algo"]]
+    try:
+        model = algo.load(zip_file, device="cpu")
+    except Exception as exc:  # SB3 raises what zipfile, torch or pickle raise
+        raise ValueError(f"policy={str(path)!r}: {zip_file} does not load "
+                         f"({type(exc).__name__}: {exc})") from exc
+    mean = var = None
+    clip_obs, epsilon = 10.0, 1e-8
+    stats = folder / "vecnormalize.pkl"
+    if stats.is_file():
+        try:
+            with open(stats, "rb") as f:
+                vec = pickle.load(f)
+        except Exception as exc:
+            raise ValueError(f"policy={str(path)!r}: {stats} does not load "
+                             f"({type(exc).__name__}: {exc})") from exc
+        if vec.norm_obs:
+            mean, var = vec.obs_rms.mean.copy(), vec.obs_rms.var.copy()
+        clip_obs, epsilon = float(vec.clip_obs), float(vec.epsilon)
+    return LoadedPolicy(model, mean, var, clip_obs, epsilon, meta, run_dir, folder)
+
+
+class Policy:
+    """``make_env()`` builds the env the policy acts in; ``act(env, obs)`` one action."""
+
+    name = "policy"
+
+    def __init__(self, env_id: str):
+        self.env_id = env_id
+
+    def make_env(self, **make_kwargs) -> gym.Env:
+        return gym.make(self.env_id, **make_kwargs)
+
+    def reset(self, env: gym.Env, seed: int) -> None:
+        pass
+
+    def act(self, env: gym.Env, observation: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+
+class BaselinePolicy(Policy):
+    name = "baseline"
+
+    def reset(self, env, seed):
+        self.controller = task(self.env_id).make_baseline(env.unwrapped)
+
+    def act(self, env, observation):
+        return self.controller.act(env.unwrapped)
+
+
+class ZeroPolicy(Policy):
+    name = "zero"
+
+    def act(self, env, observation):
+        return np.zeros(env.action_space.shape, dtype=np.float32)
+
+
+class RandomPolicy(Policy):
+    name = "random"
+
+    def reset(self, env, seed):
+        env.action_space.seed(seed)
+
+    def act(self, env, observation):
+        return env.action_space.sample()
+
+
+class LearnedPolicy(Policy):
+    """A trained run (its folder, a model folder in it, or a model zip); residual runs act
+    through their ResidualWrapper.
+
+    The policy is named after its run folder, with ``@<model folder>`` when it is not the
+    run's default model (``RUN@best``, ``RUN@step_0000050000``).
+    """
+
+    def __init__(self, env_id: str, path: str | Path, name: str | None = None):
+        super().__init__(env_id)
+        try:
+            self.loaded = load_policy(path)
+        except FileNotFoundError as exc:
+            raise ValueError(str(exc)) from None
+        if self.loaded.meta["env_id"] != env_id:
+            raise ValueError(f"policy {path} was trained on {self.loaded.meta['env_id']}, "
+                             f"not {env_id}")
+        self.path = Path(path)
+        run_dir, folder = self.loaded.run_dir, self.loaded.folder
+        default = folder.resolve() in (run_dir, run_dir / "final") \
+            and (self.path.is_dir() or self.path.name == "model.zip")
+        self.name = name or (run_dir.name if default else f"{run_dir.name}@{folder.name}")
+
+    @property
+    def learning_curve(self) -> Path:
+        """The run's ``learning_curve.json`` (it may not exist)."""
+        return self.loaded.run_dir / "learning_curve.json"
+
+    def make_env(self, **make_kwargs):
+        return self.loaded.make_env(**make_kwargs)
+
+    def act(self, env, observation):
+        return self.loaded.act(observation)
+
+
+def shipped_runs(env_id: str) -> list[Path]:
+    """Run folders shipped for ``env_id`` under ``eval/policies/<EnvName>/``."""
+    folder = SHIPPED / task(env_id).name
+    return sorted(p for p in folder.iterdir() if (p / "run.json").is_file()) \
+        if folder.is_dir() else []
+
+
+def resolve(env_id: str, spec: str) -> list[Policy]:
+    """``baseline``, ``zero``, ``random``, ``shipped`` (every shipped run) or a path."""
+    simple = {"baseline": BaselinePolicy, "zero": ZeroPolicy, "random": RandomPolicy}
+    if spec in simple:
+        return [simple[spec](env_id)]
+    if spec == "shipped":
+        runs = shipped_runs(env_id)
+        if not runs:
+            raise ValueError(f"--policy shipped: no shipped policy for {env_id} in {SHIPPED}")
+        return [LearnedPolicy(env_id, run) for run in runs]
+    if not Path(spec).exists():
+        raise ValueError(f"--policy {spec!r}: not baseline|zero|random|shipped "
+                         "nor an existing run folder or .zip")
+    return [LearnedPolicy(env_id, spec)]
