@@ -9,6 +9,10 @@
 Episode i uses seed ``seed + i`` and the command at fraction i/(N-1) of the env's
 command range, so every policy sees the same starting states and commands.
 
+A default run (no ``--env``, no ``--policy``) writes ``results/``: the table as
+``summary.md``, one JSON per (env, policy) and the plots; in a source checkout it also
+rewrites the results table of README.md (between ``TABLE_BEGIN`` and ``TABLE_END``).
+
 ``--json FILE`` writes a list with one record per (env, policy) evaluated; ``--video``,
 ``--rerun`` and ``--gif`` record the first episode of each (env, policy), one file each.
 """
@@ -86,7 +90,7 @@ def format_table(rows: list[tuple[str, str, dict]]) -> str:
         metrics = ", ".join(
             f"{k} {_pm(s[k], s.get(k + '_std'))}" if k != "falls" else f"falls {s[k]:.0f}"
             for k in TASKS[env_id].table_metrics)
-        lines.append(f"| {env_id.split('/')[-1]} | {name} | "
+        lines.append(f"| {TASKS[env_id].name} | {name} | "
                      f"{_pm(s['return_mean'], s['return_std'], 1)} | "
                      f"{s['success_rate']:.2f} | {metrics} |")
     return "\n".join(lines)
@@ -117,7 +121,7 @@ def recording_path(path: Path | None, env_id: str, policy_name: str, several_env
     (env, policy); else ``path``'s stem suffixed with the env and/or policy name."""
     if path is None or not (several_envs or several_policies):
         return path
-    parts = [path.stem] + ([env_id.split("/")[-1]] if several_envs else []) \
+    parts = [path.stem] + ([TASKS[env_id].name] if several_envs else []) \
         + ([policy_name] if several_policies else [])
     return path.with_name("_".join(parts) + path.suffix)
 
@@ -127,7 +131,7 @@ def gif_path(folder: Path | None, env_id: str, policy_name: str,
     """``folder/<Env>.gif``, or ``folder/<Env>_<policy>.gif`` when the env has several."""
     if folder is None:
         return None
-    stem = env_id.split("/")[-1] + (f"_{policy_name}" if several_policies else "")
+    stem = TASKS[env_id].name + (f"_{policy_name}" if several_policies else "")
     return folder / f"{stem}.gif"
 
 
@@ -164,11 +168,10 @@ def main(argv=None) -> int:
     names = args.policy or ["baseline", "shipped"]
 
     try:
-        # by default an env without shipped policies is evaluated with its baseline
+        # by default each env is evaluated with the policies it has: its baseline (if it
+        # has one) and its shipped runs (if any)
         plan = {env_id: _unique_names([
-            pol for name in names
-            if not (args.policy is None and name == "shipped"
-                    and not policy_lib.shipped_runs(env_id))
+            pol for name in names if args.policy is not None or _has(env_id, name)
             for pol in policy_lib.resolve(env_id, name)]) for env_id in env_ids}
     except ValueError as exc:
         p.error(str(exc))
@@ -258,6 +261,13 @@ def write_readme_table(readme: Path, table: str) -> bool:
         tmp.write_text(new)
         tmp.replace(readme)
     return True
+
+
+def _has(env_id: str, name: str) -> bool:
+    """Whether the default policy ``name`` (``baseline`` or ``shipped``) exists for the env."""
+    if name == "baseline":
+        return TASKS[env_id].baseline is not None
+    return bool(policy_lib.shipped_runs(env_id))
 
 
 def _unique_names(policies: list) -> list:

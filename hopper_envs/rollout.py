@@ -36,8 +36,9 @@ class Episode:
 
 
 def command_fractions(episodes: int) -> list[float]:
-    """Where episode i's command lies in the command range: i / (N - 1), evenly from the
-    low end to the high end; the middle for a single episode."""
+    """Where episode i's command lies in the command range, from 0 (low end) to 1 (high
+    end): ``np.linspace(0, 1, N)``, i.e. i / (N - 1) up to rounding in the last bit; the
+    middle for a single episode."""
     return np.linspace(0.0, 1.0, episodes).tolist() if episodes > 1 else [0.5]
 
 

@@ -135,7 +135,8 @@ def test_residual_rejects_nan_before_the_controller_runs():
         residual.step(np.array([np.nan], np.float32))
 
 
-@pytest.mark.parametrize("env_id", hopper_envs.ENV_IDS)
+@pytest.mark.parametrize("env_id", [e for e in hopper_envs.ENV_IDS
+                                    if hopper_envs.TASKS[e].baseline])
 def test_every_baseline_follows_the_controller_protocol(env_id):
     import inspect
 

@@ -29,11 +29,13 @@ def test_a_row_names_code_that_exists_and_fits_together(env_id):
     spec = TASKS[env_id]
     env = gym.make(env_id)
     obs, info = env.reset(seed=0)
-    controller = spec.make_baseline(env.unwrapped)
-    controller.reset()
+    controller = spec.make_baseline(env.unwrapped) if spec.baseline else None
+    if controller is not None:
+        controller.reset()
     steps = []
     for _ in range(40):
-        action = controller.act(env.unwrapped)
+        action = controller.act(env.unwrapped) if controller is not None \
+            else np.zeros(env.action_space.shape, dtype=np.float32)
         assert env.action_space.contains(np.asarray(action, dtype=np.float32))
         obs, reward, terminated, truncated, info = env.step(action)
         steps.append({k: info[k] for k in spec.metric_info_keys})  # KeyError: a key is off
@@ -43,7 +45,7 @@ def test_a_row_names_code_that_exists_and_fits_together(env_id):
     key, direction = spec.headline
     assert key == "success_rate" or key in metrics
     assert spec.better(0.0, 1.0) == (direction == "lower")
-    assert callable(load_reference(spec.plots))
+    assert spec.plots is None or callable(load_reference(spec.plots))
     if spec.gif is not None:
         from eval.record import GifShot
 
@@ -76,6 +78,18 @@ def test_bench_takes_a_task_without_a_baseline(monkeypatch):
         del gym.registry[row.env_id]
     assert figures["env"] > 0 and figures["raw"] > 0
     assert "baseline" not in figures and "residual" not in figures
+
+
+def test_eval_refuses_the_baseline_of_a_task_without_one(monkeypatch):
+    from train.policies import resolve
+
+    row = dataclasses.replace(TASKS["hopper_envs/TailReorient3D-v0"], baseline=None)
+    monkeypatch.setitem(TASKS, row.env_id, row)
+    with pytest.raises(ValueError, match="--policy baseline: .* has no baseline"):
+        resolve(row.env_id, "baseline")
+    from eval.evaluate import _has
+
+    assert not _has(row.env_id, "baseline") and _has(row.env_id, "shipped")
 
 
 def _imported_packages(folder: Path) -> set[str]:
@@ -116,7 +130,8 @@ def test_readme_results_table_is_the_one_eval_writes(tmp_path):
     block = text[text.index(TABLE_BEGIN) + len(TABLE_BEGIN):text.index(TABLE_END)]
     rows = [line.split("|")[1:3] for line in block.strip().splitlines()[2:]]
     expected = [(spec.name, policy) for spec in TASKS.values()
-                for policy in ["baseline"] + [r.name for r in shipped_runs(spec.env_id)]]
+                for policy in ["baseline"] * bool(spec.baseline)
+                + [r.name for r in shipped_runs(spec.env_id)]]
     assert [(e.strip(), p.strip()) for e, p in rows] == expected
 
     readme = tmp_path / "README.md"

@@ -83,7 +83,8 @@ def test_zoo_passes_the_algorithm_only_its_arguments(env_id, algo, variant, tmp_
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
-@pytest.mark.parametrize("env_id", hopper_envs.ENV_IDS)
+@pytest.mark.parametrize("env_id", [e for e in hopper_envs.ENV_IDS
+                                    if hopper_envs.TASKS[e].baseline])
 def test_zoo_residual_wrapper_steps_and_is_the_baseline_at_scale_zero(env_id, algo, tmp_path,
                                                                      capsys):
     _, block = _zoo(algo, env_id, "residual", tmp_path, capsys)

@@ -35,7 +35,6 @@ def make_env(env_id: str, env_kwargs: dict | None = None, residual: bool = False
     return BaselineResidual(env, residual_scale) if residual else env
 
 
-
 @dataclass
 class LoadedPolicy:
     """A trained policy with what it needs to act: model, obs normalisation, env recipe."""
@@ -134,7 +133,16 @@ class Policy:
 
 
 class BaselinePolicy(Policy):
+    """The task's analytic controller (``TaskSpec.baseline``), a ``baselines.Controller``:
+    its ``reset()``/``act(env)`` take the unwrapped env, where a policy's
+    ``reset(env, seed)``/``act(env, observation)`` take the env it acts in."""
+
     name = "baseline"
+
+    def __init__(self, env_id: str):
+        super().__init__(env_id)
+        if task(env_id).baseline is None:
+            raise ValueError(f"--policy baseline: {env_id} has no baseline")
 
     def reset(self, env, seed):
         self.controller = task(self.env_id).make_baseline(env.unwrapped)
@@ -203,7 +211,8 @@ def shipped_runs(env_id: str) -> list[Path]:
 
 
 def resolve(env_id: str, spec: str) -> list[Policy]:
-    """``baseline``, ``zero``, ``random``, ``shipped`` (every shipped run) or a path."""
+    """``baseline``, ``zero``, ``random``, ``shipped`` (every shipped run) or a path;
+    ``ValueError`` naming ``spec`` when it is none of these or does not apply."""
     simple = {"baseline": BaselinePolicy, "zero": ZeroPolicy, "random": RandomPolicy}
     if spec in simple:
         return [simple[spec](env_id)]

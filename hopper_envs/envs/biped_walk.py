@@ -377,7 +377,6 @@ class BipedWalkHZDPerturbedEnv(BipedWalkHZDEnv):
 # -- episode metrics -----------------------------------------------------------------------
 # The info keys these read at each step and the table's columns are in the task's row,
 # hopper_envs/tasks.py (metric_info_keys, table_metrics).
-SPEED_TOLERANCE_REL = 0.10  # BipedWalkHZD: the baseline's target, speed within 10 %
 
 
 def episode_metrics(steps: list[dict], truncated_or_full: bool) -> dict[str, float]:
