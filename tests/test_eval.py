@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hopper_envs.tasks import TASKS
@@ -193,3 +194,19 @@ def test_gif_recorder_writes_a_small_animated_gif(tmp_path):
     # a trigger that never fires: the episode's last 0.1 s (0.4, 0.45 and 0.5 s)
     with Image.open(tmp_path / "never.gif") as gif:
         assert gif.size == (160, 120) and gif.n_frames == 3
+
+
+def test_eval_gif_flag_writes_one_animation_per_policy(tmp_path):
+    _eval("--env", "hopper_envs/TailReorient3D-v0", "--policy", "baseline", "--policy", "zero",
+          "--episodes", "1", "--gif", str(tmp_path), "--no-progress")
+    written = sorted(p.name for p in tmp_path.iterdir())
+    assert written == ["TailReorient3D-v0_baseline.gif", "TailReorient3D-v0_zero.gif"]
+    from PIL import Image
+
+    frames = []
+    for name in written:
+        with Image.open(tmp_path / name) as gif:
+            assert gif.n_frames > 10 and gif.size == (320, 240)
+            gif.seek(gif.n_frames - 1)
+            frames.append(np.asarray(gif.convert("RGB")))
+    assert not np.array_equal(*frames)  # the baseline turns the body, zero torque does not
