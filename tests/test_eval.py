@@ -59,11 +59,16 @@ def test_shipped_policies_load_and_run(tmp_path):
 
 
 def test_eval_records_video_and_rerun(tmp_path):
-    _eval("--env", "hopper_envs/VerticalHop-v0", "--policy", "baseline", "--episodes", "1",
+    # TailReorient3D's 50-step episode: software rendering of a 5000-step one took a minute
+    _eval("--env", "hopper_envs/TailReorient3D-v0", "--policy", "baseline", "--episodes", "1",
           "--video", str(tmp_path / "run.mp4"), "--rerun", str(tmp_path / "run.rrd"),
           "--no-progress")
     assert (tmp_path / "run.mp4").stat().st_size > 10_000
     assert (tmp_path / "run.rrd").stat().st_size > 10_000
+    import imageio.v3 as iio
+
+    frames = iio.imread(tmp_path / "run.mp4")  # every 10th of the 50 steps, and the reset
+    assert frames.shape[0] == 6 and frames.std() > 1.0
 
 
 def test_eval_json_holds_a_record_per_env_and_policy(tmp_path):

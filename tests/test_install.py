@@ -1,5 +1,6 @@
 """A non-editable install (a wheel in a fresh venv, outside the repo) can gym.make every env."""
 
+import json
 import os
 import site
 import subprocess
@@ -67,3 +68,63 @@ def test_wheel_ships_the_models(tmp_path):
                           text=True, timeout=300, env=clean)
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.startswith("ok")
+
+
+CORE_IMPORTS = """
+import json, sys
+import gymnasium as gym, hopper_envs
+for env_id in hopper_envs.ENV_IDS:
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    env.close()
+print(json.dumps(sorted({name.split(".")[0] for name in sys.modules})))
+"""
+
+
+def _requirement_closure(dist: str, extras: frozenset = frozenset()) -> set[str]:
+    """Normalised names of ``dist`` and everything it requires (with ``extras``), as
+    installed here; markers evaluated for this interpreter."""
+    from importlib import metadata
+
+    from packaging.requirements import Requirement
+    from packaging.utils import canonicalize_name
+
+    seen: set[str] = set()
+    todo = [(dist, extras)]
+    while todo:
+        name, wanted = todo.pop()
+        key = canonicalize_name(name)
+        if (key, wanted) in seen:
+            continue
+        seen.add((key, wanted))
+        for text in metadata.requires(name) or []:
+            req = Requirement(text)
+            envs = [{"extra": e} for e in wanted] or [{"extra": ""}]
+            if req.marker is None or any(req.marker.evaluate(e) for e in envs):
+                todo.append((req.name, frozenset(req.extras)))
+    return {key for key, _ in seen}
+
+
+def test_the_env_core_runs_on_its_declared_dependencies():
+    """Making every env imports only the core's dependencies (no extra): e.g. Gymnasium's
+    MujocoEnv imports imageio, which only ``gymnasium[mujoco]`` declares."""
+    from importlib import metadata
+
+    from packaging.utils import canonicalize_name
+
+    def imported(script: str) -> set[str]:
+        done = subprocess.run([sys.executable, "-c", script], capture_output=True,
+                              text=True, timeout=300, cwd=ROOT)
+        assert done.returncode == 0, done.stderr[-3000:]
+        return set(json.loads(done.stdout.strip().splitlines()[-1]))
+
+    # what the interpreter imports before any code (site hooks such as setuptools') is not
+    # the core's doing
+    startup = imported("import json, sys; print(json.dumps(sorted({n.split('.')[0] "
+                       "for n in sys.modules})))")
+    modules = imported(CORE_IMPORTS) - startup
+    owners = metadata.packages_distributions()
+    used = {canonicalize_name(d) for m in modules for d in owners.get(m, ())}
+    allowed = _requirement_closure("hopper_envs")
+    assert used - allowed == set(), f"imported but not declared by the core: {used - allowed}"
