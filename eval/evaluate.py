@@ -108,11 +108,16 @@ def _record(env_id: str, name: str, episodes, summary) -> dict:
             "summary": summary}
 
 
-def _write_json(path: Path, data) -> None:
+def _write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file: a reader never sees half."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=float) + "\n")
+    tmp.write_text(text)
     tmp.replace(path)
+
+
+def _write_json(path: Path, data) -> None:
+    _write_text(path, json.dumps(data, indent=2, default=float) + "\n")
 
 
 def recording_path(path: Path | None, env_id: str, policy_name: str, several_envs: bool,
@@ -124,15 +129,6 @@ def recording_path(path: Path | None, env_id: str, policy_name: str, several_env
     parts = [path.stem] + ([TASKS[env_id].name] if several_envs else []) \
         + ([policy_name] if several_policies else [])
     return path.with_name("_".join(parts) + path.suffix)
-
-
-def gif_path(folder: Path | None, env_id: str, policy_name: str,
-             several_policies: bool) -> Path | None:
-    """``folder/<Env>.gif``, or ``folder/<Env>_<policy>.gif`` when the env has several."""
-    if folder is None:
-        return None
-    stem = TASKS[env_id].name + (f"_{policy_name}" if several_policies else "")
-    return folder / f"{stem}.gif"
 
 
 def main(argv=None) -> int:
@@ -183,11 +179,13 @@ def main(argv=None) -> int:
         for policy in policies:
             t0 = time.time()
             several = (len(env_ids) > 1, len(policies) > 1)
+            # --gif is a folder: <Env>.gif there, suffixed by the policy as the others are
+            gif = None if args.gif is None else args.gif / f"{TASKS[env_id].name}.gif"
             episodes, summary, env = evaluate(
                 env_id, policy, counts[env_id], args.seed,
                 recording_path(args.video, env_id, policy.name, *several),
                 recording_path(args.rerun, env_id, policy.name, *several), args.progress,
-                gif_path(args.gif, env_id, policy.name, several[1]))
+                recording_path(gif, env_id, policy.name, False, several[1]))
             results[policy.name] = episodes
             rows.append((env_id, policy.name, summary))
             records.append(_record(env_id, policy.name, episodes, summary))
@@ -257,9 +255,7 @@ def write_readme_table(readme: Path, table: str) -> bool:
     head = text[:begin + len(TABLE_BEGIN)]
     new = f"{head}\n{table}\n{text[end:]}"
     if new != text:
-        tmp = readme.with_name(f".{readme.name}.tmp")
-        tmp.write_text(new)
-        tmp.replace(readme)
+        _write_text(readme, new)
     return True
 
 

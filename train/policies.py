@@ -45,8 +45,8 @@ class LoadedPolicy:
     clip_obs: float
     epsilon: float
     meta: dict
-    run_dir: Path | None = None  #: the run folder the model belongs to
-    folder: Path | None = None  #: the folder of the model (``final``, ``checkpoints/step_N``)
+    run_dir: Path  #: the run folder the model belongs to
+    folder: Path  #: the folder of the model (``final``, ``checkpoints/step_N``)
 
     def normalize(self, observation: np.ndarray) -> np.ndarray:
         if self.obs_mean is None:

@@ -65,9 +65,6 @@ def run_folder_of(path: Path) -> Path | None:
 
 
 def prune_checkpoints(run_dir: Path, keep: int) -> None:
-    """Delete all but the newest ``keep`` complete checkpoints."""
-    folder = Path(run_dir) / "checkpoints"
-    done = sorted((p for p in folder.glob("step_*") if (p / COMPLETE).is_file()),
-                  key=lambda p: int(p.name.split("_")[1]))
-    for old in done[:-keep]:
+    """Delete all but the newest ``keep`` (>= 1) complete checkpoints."""
+    for old in complete_checkpoints(run_dir)[keep:]:
         shutil.rmtree(old, ignore_errors=True)

@@ -116,14 +116,19 @@ def _expression(text) -> dict:
     return eval(text, {"__builtins__": {}}, {"dict": dict})  # noqa: S307 (trusted yml)
 
 
+def _resume_error(run_dir: Path, what: str) -> SystemExit:
+    """The one-line exit of a ``--resume RUN`` that cannot be resumed."""
+    return SystemExit(f"python -m train: error: --resume {run_dir}: {what}")
+
+
 def _check_run_folder(run_dir: Path) -> None:
     """Exit with one line naming ``--resume`` unless ``run_dir`` is a run folder."""
     if not run_dir.is_dir():
-        raise SystemExit(f"python -m train: error: --resume {run_dir}: no such run folder")
+        raise _resume_error(run_dir, "no such run folder")
     missing = [n for n in ("args.yml", "config.yml", "run.json") if not (run_dir / n).is_file()]
     if missing:
-        raise SystemExit(f"python -m train: error: --resume {run_dir}: not a run folder of "
-                         f"python -m train (no {', '.join(missing)})")
+        raise _resume_error(run_dir, f"not a run folder of python -m train "
+                                     f"(no {', '.join(missing)})")
 
 
 def _load_newest_checkpoint(run_dir: Path, algo_cls, venv, normalize: dict | None,
@@ -138,8 +143,7 @@ def _load_newest_checkpoint(run_dir: Path, algo_cls, venv, normalize: dict | Non
     """
     checkpoints = runs.complete_checkpoints(run_dir)
     if not checkpoints:
-        raise SystemExit(f"python -m train: error: --resume {run_dir}: no complete "
-                         "checkpoint to resume from")
+        raise _resume_error(run_dir, "no complete checkpoint to resume from")
     for checkpoint in checkpoints:
         try:
             env = venv
@@ -161,8 +165,8 @@ def _load_newest_checkpoint(run_dir: Path, algo_cls, venv, normalize: dict | Non
         if checkpoint != checkpoints[0]:
             print(f"python -m train: resuming from {checkpoint.name}", file=sys.stderr)
         return model, env
-    raise SystemExit(f"python -m train: error: --resume {run_dir}: none of its "
-                     f"{len(checkpoints)} complete checkpoints loads")
+    raise _resume_error(run_dir, f"none of its {len(checkpoints)} complete checkpoints "
+                                 "loads")
 
 
 def main(argv=None) -> Path:
@@ -290,7 +294,7 @@ class TaskMetricEvalCallback(EvalCallback):
 
     Before each evaluation the eval env is re-seeded with ``EVAL_SEED`` and its commands
     restart (``CommandCycle``), so every point of the learning curve scores the same
-    starting states and commands, spread over the command range. The task metrics of
+    starting states and commands, spread over the command range. The task metrics of the
     task's ``TaskSpec`` (e.g. ``apex_error_m``) are computed from the episodes' infos,
     logged as ``eval/<metric>`` and written to ``learning_curve.json`` together with the
     analytic baseline's score on the same episodes.
