@@ -10,20 +10,31 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numpy as np
 
-def gaussian_tracking(error: float, tolerance: float) -> float:
-    """exp(-(error / tolerance)^2): 1 on target, 0.37 at one ``tolerance`` away."""
+from hopper_envs.ops import SCALAR
+
+
+def gaussian_tracking(error: float, tolerance: float, ops=SCALAR) -> float:
+    """exp(-(error / tolerance)^2): 1 on target, 0.37 at one ``tolerance`` away (``ops``:
+    ``hopper_envs.ops.ARRAY`` for a batch's arrays)."""
     ratio = error / tolerance
-    return math.exp(-ratio * ratio)
+    return ops.exp(-ratio * ratio)
 
 
-def reward_alive(healthy: bool) -> float:
+def reward_alive(healthy: bool, ops=SCALAR) -> float:
     """1 while the robot is healthy, 0 on the step it stops being so."""
-    return 1.0 if healthy else 0.0
+    return ops.where(healthy, 1.0, 0.0)
 
 
 def cost_ctrl(action: Sequence[float]) -> float:
-    """Squared norm of the (clipped, normalised) action; weight it negatively."""
+    """Squared norm of the (clipped, normalised) action; weight it negatively. A batch's
+    ``(num_envs, nu)`` array gives one norm per row, summed in the same order."""
+    if isinstance(action, np.ndarray) and action.ndim == 2:
+        total = action[:, 0] * action[:, 0]
+        for j in range(1, action.shape[1]):
+            total = total + action[:, j] * action[:, j]
+        return total
     return float(sum([a * a for a in action]))
 
 

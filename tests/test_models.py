@@ -43,7 +43,7 @@ def test_every_element_is_named(scene):
 
 def test_tailed_hopper_sizes_are_pinned():
     model = load_model("tailed_hopper/scene.xml")
-    assert (model.nq, model.nv, model.nu, model.nsensor, model.nkey) == (7, 7, 3, 3, 3)
+    assert (model.nq, model.nv, model.nu, model.nsensor, model.nkey) == (7, 7, 3, 4, 3)
     names = [model.joint(i).name for i in range(model.njnt)]
     assert names == ["rootx", "rootz", "rooty", "hip", "leg", "tail", "tail_slide"]
     assert [model.actuator(i).name for i in range(model.nu)] == ["hip", "tail", "tail_slide"]

@@ -22,4 +22,9 @@
     <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1"
           conaffinity="1" condim="3" friction="1 0.005 0.0001" solref="0.002 1"/>
   </worldbody>
+
+  <sensor>
+    <!-- the number of torso-floor contacts (a fall), readable from a batch's sensordata -->
+    <contact name="torso_floor" geom1="torso_collision" geom2="floor" data="found"/>
+  </sensor>
 </mujoco>

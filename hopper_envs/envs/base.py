@@ -34,6 +34,7 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
 from hopper_envs._assets import load_model, model_path
+from hopper_envs.ops import SCALAR
 
 DEFAULT_SIZE = 480
 #: observation bound: MuJoCo treats |qpos|, |qvel| above mjMAXVAL = 1e10 as diverged (and the
@@ -118,6 +119,9 @@ class HopperEnvBase(MujocoEnv):
     observation_layout: ObservationLayout
     #: observation entry name -> index (from ``observation_layout``)
     observation_structure: dict[str, int]
+    #: the number type of the task logic (``hopper_envs.ops``): floats here; a vector env
+    #: runs the same methods on a copy that holds arrays, with ``ARRAY``
+    _ops = SCALAR
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)

@@ -254,7 +254,7 @@ class ForwardHopEnv(TailedHopperEnv):
             body_pitch_rate=planar.body_pitch_rate, hip_angle=planar.hip_angle,
             hip_rate=planar.hip_rate, leg_deflection=s.leg_deflection, leg_rate=s.leg_rate,
             tail_angle=s.tail_angle, tail_rate=s.tail_rate,
-            foot_contact=1.0 if s.foot_contact else 0.0,
+            foot_contact=self._ops.where(s.foot_contact, 1.0, 0.0),
             stance_duration=self.stance_estimate, target_speed=self.command["target_speed"])
 
     def is_fallen(self) -> bool:
@@ -263,19 +263,20 @@ class ForwardHopEnv(TailedHopperEnv):
         return self._fallen
 
     def _check_fallen(self) -> bool:
-        return (abs(self._planar.body_pitch) > self._fall_pitch
-                or self._hop.torso_height < -self._fall_height
-                or self.physics.torso_touches_ground())
+        return ((abs(self._planar.body_pitch) > self._fall_pitch)
+                | (self._hop.torso_height < -self._fall_height)
+                | self.physics.torso_touches_ground())
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        healthy = healthy and not self.is_fallen()
-        w = self._weights
+        ops, w = self._ops, self._weights
+        healthy = healthy & ops.not_(self.is_fallen())
         speed_error = self._speed_average - self.command["target_speed"]
         return {
-            "speed": w["speed"] * rewards.gaussian_tracking(speed_error, self._speed_tolerance),
+            "speed": w["speed"] * rewards.gaussian_tracking(speed_error, self._speed_tolerance,
+                                                            ops),
             "upright": w["upright"] * rewards.gaussian_tracking(self._planar.body_pitch,
-                                                                self._pitch_tolerance),
-            "alive": w["alive"] * rewards.reward_alive(healthy),
+                                                                self._pitch_tolerance, ops),
+            "alive": w["alive"] * rewards.reward_alive(healthy, ops),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
         }
 
@@ -294,7 +295,7 @@ class ForwardHopEnv(TailedHopperEnv):
             "body_pitch": planar.body_pitch,
             "target_speed": self.command["target_speed"],
             "fallen": self.is_fallen(),
-            "last_apex_height": hops.last_apex if hops.hop_count else 0.0,
+            "last_apex_height": self._ops.where(hops.hop_count > 0, hops.last_apex, 0.0),
             "time": self.data.time,
             **self._dr_info,
         }

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hopper_envs.ops import SCALAR
 from hopper_envs.physics.tailed_hopper import TailedHopperPhysics
 
 FLIGHT, COMPRESSION, THRUST = "flight", "compression", "thrust"
@@ -47,31 +48,51 @@ class HopTracker:
         self._stance_start = physics.data.time
 
     def update(self, z: float, z_dot: float, leg_deflection: float, leg_rate: float,
-               in_contact: bool, time: float) -> None:
+               in_contact: bool, time: float, ops=SCALAR) -> None:
         """Advance by one control step, from the torso height and vertical velocity (m,
-        m/s), the spring deflection and rate (m, m/s), foot contact and the time (s)."""
-        phase = self.phase_of(in_contact, leg_rate)
-        was_flight = self.phase == FLIGHT
-        self.touchdown_event = was_flight and phase != FLIGHT
-        self.liftoff_event = not was_flight and phase == FLIGHT
-        self.apex_event = was_flight and phase == FLIGHT and self._z_dot > 0.0 >= z_dot
-        if self.apex_event:
-            # ballistic interpolation from the previous sample (control steps are 2 ms)
-            apex = self._z + self._z_dot * self._z_dot / (2.0 * self.gravity)
-            self.last_apex = apex - self.standing_height
-            self.hop_count += 1
-        if self.touchdown_event:
-            self._stance_start = time
-            self.max_compression = 0.0
-        if phase != FLIGHT and -leg_deflection > self.max_compression:
-            self.max_compression = -leg_deflection
-        if self.liftoff_event:
-            self.stance_duration = time - self._stance_start
-        self.phase, self._z, self._z_dot = phase, z, z_dot
+        m/s), the spring deflection and rate (m, m/s), foot contact and the time (s).
+
+        A vector env's tracker holds ``(num_envs,)`` arrays in every field and advances
+        them all with ``ops=hopper_envs.ops.ARRAY``."""
+        if ops is SCALAR:
+            in_contact = bool(in_contact)
+        (self.hop_count, self.last_apex, self.apex_event, self.touchdown_event,
+         self.liftoff_event, self.stance_duration, self.max_compression,
+         self._stance_start) = advance_hops(
+            self.phase == FLIGHT, self._z, self._z_dot, self.hop_count, self.last_apex,
+            self.stance_duration, self.max_compression, self._stance_start,
+            z, z_dot, leg_deflection, in_contact, time, self.standing_height, self.gravity,
+            ops)
+        self.phase, self._z, self._z_dot = self.phase_of(in_contact, leg_rate, ops), z, z_dot
 
     @staticmethod
-    def phase_of(in_contact: bool, leg_rate: float) -> str:
+    def phase_of(in_contact: bool, leg_rate: float, ops=SCALAR) -> str:
         """The hop phase from foot contact and the spring rate (m/s)."""
-        if not in_contact:
-            return FLIGHT
-        return COMPRESSION if leg_rate < 0.0 else THRUST
+        return ops.where(in_contact, ops.where(leg_rate < 0.0, COMPRESSION, THRUST), FLIGHT)
+
+
+def advance_hops(was_flight, z_prev, z_dot_prev, hop_count, last_apex, stance_duration,
+                 max_compression, stance_start, z, z_dot, leg_deflection, in_contact, time,
+                 standing_height, gravity, ops=SCALAR):
+    """One control step of the hop bookkeeping, on one simulation's floats or a batch's
+    arrays (``ops``, see ``hopper_envs.ops``): ``HopTracker.update`` and the vector envs
+    both run it.
+
+    Returns ``(hop_count, last_apex, apex_event, touchdown_event, liftoff_event,
+    stance_duration, max_compression, stance_start)`` after the step.
+    """
+    flight = ops.not_(in_contact)
+    touchdown = was_flight & in_contact
+    liftoff = ops.not_(was_flight) & flight
+    apex = was_flight & flight & (z_dot_prev > 0.0) & (0.0 >= z_dot)
+    # ballistic interpolation from the previous sample (control steps are 2 ms)
+    last_apex = ops.where(apex, z_prev + z_dot_prev * z_dot_prev / (2.0 * gravity)
+                          - standing_height, last_apex)
+    hop_count = hop_count + apex
+    stance_start = ops.where(touchdown, time, stance_start)
+    max_compression = ops.where(touchdown, 0.0, max_compression)
+    max_compression = ops.where(in_contact & (-leg_deflection > max_compression),
+                                -leg_deflection, max_compression)
+    stance_duration = ops.where(liftoff, time - stance_start, stance_duration)
+    return (hop_count, last_apex, apex, touchdown, liftoff, stance_duration, max_compression,
+            stance_start)

@@ -66,7 +66,7 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
     def stance_estimate(self) -> float:
         """Duration of the latest stance, s (pi / omega before the first one)."""
         stance = self._hops.stance_duration
-        return self._nominal_stance if math.isnan(stance) else stance
+        return self._ops.where(stance != stance, self._nominal_stance, stance)  # nan: none yet
 
     def apex_estimate(self) -> float:
         """Energy apex estimate above the standing height, m (as of the latest step)."""
@@ -88,7 +88,7 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
         p = self.physics
         s = self._hop = p.hop_state()
         self._hops.update(s.torso_height, s.torso_z_velocity, s.leg_deflection, s.leg_rate,
-                          s.foot_contact, self.data.time)
+                          s.foot_contact, self.data.time, self._ops)
         self._apex = (p.energy_apex(s.torso_height, s.torso_z_velocity, s.leg_deflection,
-                                    s.foot_contact)
+                                    s.foot_contact, self._ops)
                       - self._hops.standing_height)

@@ -156,15 +156,15 @@ class VerticalHopEnv(TailedHopperEnv):
         return _OBSERVATION.build(
             torso_height=s.torso_height, torso_z_velocity=s.torso_z_velocity,
             leg_deflection=s.leg_deflection, leg_rate=s.leg_rate, tail_angle=s.tail_angle,
-            tail_rate=s.tail_rate, foot_contact=1.0 if s.foot_contact else 0.0,
+            tail_rate=s.tail_rate, foot_contact=self._ops.where(s.foot_contact, 1.0, 0.0),
             apex_estimate=self._apex, target_height=self.command["target_height"])
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        error = self._apex - self.command["target_height"]
+        ops, error = self._ops, self._apex - self.command["target_height"]
         return {
-            "apex": self._apex_weight * rewards.gaussian_tracking(error, self._apex_tolerance)
-            if healthy else 0.0,
-            "alive": self._healthy_reward * rewards.reward_alive(healthy),
+            "apex": ops.where(healthy, self._apex_weight * rewards.gaussian_tracking(
+                error, self._apex_tolerance, ops), 0.0),
+            "alive": self._healthy_reward * rewards.reward_alive(healthy, ops),
             "ctrl": -self._ctrl_cost_weight * rewards.cost_ctrl(action),
         }
 
@@ -172,13 +172,14 @@ class VerticalHopEnv(TailedHopperEnv):
         return False
 
     def _task_info(self) -> dict[str, Any]:
-        hops, target = self._hops, self.command["target_height"]
+        ops, hops, target = self._ops, self._hops, self.command["target_height"]
+        hopped = hops.hop_count > 0
         return {
             "phase": hops.phase,
             "hop_count": hops.hop_count,
             "apex_event": hops.apex_event,
-            "last_apex_height": hops.last_apex if hops.hop_count else 0.0,
-            "apex_error": hops.last_apex - target if hops.hop_count else 0.0,
+            "last_apex_height": ops.where(hopped, hops.last_apex, 0.0),
+            "apex_error": ops.where(hopped, hops.last_apex - target, 0.0),
             "leg_compression": -self._hop.leg_deflection,
             "max_compression": hops.max_compression,
             "apex_estimate": self._apex,

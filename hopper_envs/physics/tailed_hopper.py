@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from hopper_envs.analytic.flip import pitch_inertia
+from hopper_envs.ops import SCALAR
 
 
 class HopState(NamedTuple):
@@ -70,12 +71,7 @@ class TailedHopperPhysics:
         self._torso = model.body("torso").id
         self._tail_mass_body = model.body("tail_mass").id
         self.actuator_names = tuple(model.actuator(i).name for i in range(model.nu))
-        self._torso_geom = model.geom("torso_collision").id
-        self._floor_geom = model.geom("floor").id
-        # The torso box cannot reach the floor while its centre is higher than the box's
-        # half-diagonal in the x-z plane: below that height the contacts are scanned.
-        box = model.geom_size[self._torso_geom]
-        self._torso_reach = float(np.hypot(box[0], box[2]) - model.body("torso").pos[2])
+        self._torso_floor = int(model.sensor_adr[model.sensor("torso_floor").id])
         self.refresh_constants()
 
     def refresh_constants(self) -> None:
@@ -156,15 +152,9 @@ class TailedHopperPhysics:
         return float(self.data.subtree_com[self._torso][0] - self.data.xpos[self._torso][0])
 
     def torso_touches_ground(self) -> bool:
-        """Whether the torso's collision box touches the floor (latest physics step)."""
-        if self.torso_height() > self._torso_reach:
-            return False
-        data, torso, floor = self.data, self._torso_geom, self._floor_geom
-        for i in range(data.ncon):
-            pair = data.contact.geom[i]
-            if (pair[0] == torso and pair[1] == floor) or (pair[0] == floor and pair[1] == torso):
-                return True
-        return False
+        """Whether the torso's collision box touches the floor (the ``torso_floor`` contact
+        sensor of the latest physics step)."""
+        return bool(self._sensordata[self._torso_floor] > 0.0)
 
     def foot_force(self) -> float:
         """Normal force on the foot, N (touch sensor)."""
@@ -301,7 +291,54 @@ class TailedHopperPhysics:
                                 self.leg_deflection(), self.foot_in_contact())
 
     def energy_apex(self, z: float, z_dot: float, deflection: float,
-                    in_contact: bool) -> float:
-        """``energy_apex_estimate`` from given torso height, velocity and deflection."""
-        spring = self._spring_scale * deflection * deflection if in_contact else 0.0
+                    in_contact: bool, ops=SCALAR) -> float:
+        """``energy_apex_estimate`` from given torso height, velocity and deflection (floats,
+        or a batch's arrays with ``ops=hopper_envs.ops.ARRAY``)."""
+        spring = ops.where(in_contact, self._spring_scale * deflection * deflection, 0.0)
         return z + z_dot * z_dot / (2.0 * self._gravity) + spring
+
+
+class BatchTailedHopperPhysics(TailedHopperPhysics):
+    """The per-step readers of ``TailedHopperPhysics`` over a ``mujoco.batch.Batch``: each
+    returns one ``(num_envs,)`` array (a ``HopState`` or ``PlanarState`` of them) from the
+    batch's bound ``qpos``, ``qvel`` and ``sensordata``, at the indices the single env's
+    physics looks up by name. The model constants are the batch model's, except
+    ``spring_scales`` (one per simulation: domain randomisation changes them), set by the
+    vector env.
+
+    Args:
+        model: the batch's model.
+        qpos, qvel, sensordata: the batch's live ``(num_envs, ...)`` arrays.
+    """
+
+    def __init__(self, model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray,
+                 sensordata: np.ndarray):
+        super().__init__(model, mujoco.MjData(model))
+        self._qpos_rows, self._qvel_rows, self._sensor_rows = qpos, qvel, sensordata
+
+    def set_spring_scales(self, scales: np.ndarray) -> None:
+        """The energy apex's spring factor k / (2 m g), one per simulation."""
+        self._spring_scale = scales
+
+    # every reader copies: the bound arrays change with the next batch call
+    def _column(self, rows: np.ndarray, adr: int) -> np.ndarray:
+        return rows[:, adr].copy() if adr >= 0 else np.zeros(len(rows))
+
+    def hop_state(self) -> HopState:
+        q, v = self._qpos_rows, self._qvel_rows
+        return HopState(q[:, self._q_rootz].copy(), v[:, self._v_rootz].copy(),
+                        q[:, self._q_leg].copy(), v[:, self._v_leg].copy(),
+                        q[:, self._q_tail].copy(), v[:, self._v_tail].copy(),
+                        self._sensor_rows[:, self._touch] > 0.0)
+
+    def planar_state(self) -> PlanarState:
+        q, v = self._qpos_rows, self._qvel_rows
+        return PlanarState(v[:, self._v_rootx].copy(), q[:, self._q_rooty].copy(),
+                           v[:, self._v_rooty].copy(), q[:, self._q_hip].copy(),
+                           v[:, self._v_hip].copy())
+
+    def torso_x(self) -> np.ndarray:
+        return self._column(self._qpos_rows, self._q_rootx)
+
+    def torso_touches_ground(self) -> np.ndarray:
+        return self._sensor_rows[:, self._torso_floor] > 0.0

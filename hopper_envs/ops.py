@@ -1,0 +1,41 @@
+"""The two number types the task logic runs on: one simulation's Python floats, or a batch's
+numpy arrays of shape ``(num_envs,)``.
+
+A task's per-step logic (hop tracking, the apex estimate, reward terms, terminations) is
+written once, as functions of plain arithmetic and of an ``ops`` namespace for what plain
+arithmetic cannot express: a select, a negation, ``exp``. The single env calls them with
+``SCALAR`` on floats, the vector env with ``ARRAY`` on arrays; both give the same numbers,
+bit for bit (``ARRAY.exp`` maps ``math.exp`` over the entries rather than calling
+``np.exp``, whose SIMD kernels may round differently from the C library's).
+
+Rules for code written over ``ops``: use ``&`` and ``|`` on booleans (never ``and``, ``or``,
+``if``), ``ops.not_`` for negation and ``ops.where`` for selects; ``abs``, ``+``, ``*``,
+comparisons and ``x + flag`` (a count) work on both types as they are.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+
+def _scalar_where(condition, if_true, if_false):
+    return if_true if condition else if_false
+
+
+def _scalar_not(condition):
+    return not condition
+
+
+def _array_exp(x: np.ndarray) -> np.ndarray:
+    return np.fromiter(map(math.exp, x.tolist()), dtype=np.float64, count=len(x))
+
+
+#: one simulation: Python floats and bools
+SCALAR = SimpleNamespace(where=_scalar_where, not_=_scalar_not, exp=math.exp,
+                         minimum=min, name="scalar")
+#: a batch: numpy arrays of shape (num_envs,)
+ARRAY = SimpleNamespace(where=np.where, not_=np.logical_not, exp=_array_exp,
+                        minimum=np.minimum, name="array")
