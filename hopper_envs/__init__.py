@@ -23,6 +23,7 @@ def register_envs() -> None:
     for spec in TASKS.values():
         if spec.env_id not in registry:
             register(id=spec.env_id, entry_point=spec.entry_point,
+                     vector_entry_point=spec.vector_entry_point,
                      max_episode_steps=spec.max_episode_steps)
 
 

@@ -59,6 +59,9 @@ class TaskSpec:
             task's README animation (None: the first 3 s through the env's camera).
         unshipped: why the task has no shipped learned policy (None: it has some).
         eval_episodes: the number of episodes of a default ``python -m eval``.
+        vector_entry_point: ``"module:Class"`` of the native vector env
+            (``gym.make_vec``, ``hopper_envs.envs.vector``), or None: ``gym.make_vec`` then
+            falls back to Gymnasium's ``SyncVectorEnv``.
     """
 
     env_id: str
@@ -73,6 +76,7 @@ class TaskSpec:
     gif: dict[str, Any] | None = field(default=None, hash=False)
     unshipped: str | None = None
     eval_episodes: int = 20
+    vector_entry_point: str | None = None
 
     def __post_init__(self):
         if self.headline[1] not in ("lower", "higher"):
@@ -130,6 +134,7 @@ TASKS: dict[str, TaskSpec] = {spec.env_id: spec for spec in (
     TaskSpec(
         env_id="hopper_envs/VerticalHop-v0",
         entry_point="hopper_envs.envs.vertical_hop:VerticalHopEnv",
+        vector_entry_point="hopper_envs.envs.vertical_hop:VerticalHopVectorEnv",
         max_episode_steps=5000,
         baseline="baselines.energy_pumping:EnergyPumpingController",
         metrics="hopper_envs.envs.vertical_hop:episode_metrics",
@@ -144,6 +149,7 @@ TASKS: dict[str, TaskSpec] = {spec.env_id: spec for spec in (
     TaskSpec(
         env_id="hopper_envs/ForwardHop-v0",
         entry_point="hopper_envs.envs.forward_hop:ForwardHopEnv",
+        vector_entry_point="hopper_envs.envs.forward_hop:ForwardHopVectorEnv",
         max_episode_steps=5000,
         baseline="baselines.raibert:RaibertController",
         metrics="hopper_envs.envs.forward_hop:episode_metrics",

@@ -295,6 +295,11 @@ class HopperEnvBase(MujocoEnv):
     def _randomize_dynamics(self) -> None:
         """Draw the episode's model parameters (tasks with domain randomisation)."""
 
+    def _randomizes_model(self) -> bool:
+        """Whether resets change this env's model (domain randomisation is on)."""
+        randomizer = getattr(self, "_randomizer", None)
+        return randomizer is not None and randomizer.enabled
+
     def _apply_reset_noise(self) -> None:
         s = self._reset_noise_scale
         self.data.qpos[:] += self.np_random.uniform(-s, s, size=self.model.nq)

@@ -12,6 +12,7 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonneg
                                    check_positive, check_range)
 from hopper_envs.envs.randomization import DynamicsRandomizer, DynamicsRanges
 from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
+from hopper_envs.envs.vector import BatchedVectorEnv
 
 _OBSERVATION = ObservationLayout(
     ("torso_height", "m"), ("forward_velocity_filtered", "m/s"), ("torso_z_velocity", "m/s"),
@@ -235,6 +236,11 @@ class ForwardHopEnv(TailedHopperEnv):
             self._refresh_nominal_stance()
         self._dr_info = self._randomizer.info(self._dr_draw)
 
+    def _batch_state(self) -> dict[str, Any]:
+        return {**super()._batch_state(), "_planar": self._planar,
+                "_speed_average": self._speed_average, "_fallen": self._fallen,
+                "_dr_info": self._dr_info}
+
     def _update_task(self) -> None:
         super()._update_task()
         self._update_planar()
@@ -299,6 +305,15 @@ class ForwardHopEnv(TailedHopperEnv):
             "time": self.data.time,
             **self._dr_info,
         }
+
+
+class ForwardHopVectorEnv(BatchedVectorEnv):
+    """``gym.make_vec("hopper_envs/ForwardHop-v0", num_envs=N)``: N ``ForwardHopEnv``
+    simulations in one ``mujoco.batch`` (``hopper_envs.envs.vector``); the keyword
+    arguments are the single env's, plus ``max_episode_steps`` and ``nthread``."""
+
+    def __init__(self, num_envs: int = 1, **kwargs):
+        super().__init__(ForwardHopEnv, num_envs, **kwargs)
 
 
 # -- episode metrics -----------------------------------------------------------------------

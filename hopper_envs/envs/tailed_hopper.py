@@ -17,7 +17,9 @@ import numpy as np
 
 from hopper_envs.envs.base import HopperEnvBase, ScalarCommandMixin
 from hopper_envs.envs.hop_tracker import HopTracker
-from hopper_envs.physics.tailed_hopper import HopState, TailedHopperPhysics
+from hopper_envs.envs.vector import batch_view
+from hopper_envs.physics.tailed_hopper import (BatchTailedHopperPhysics, HopState,
+                                               TailedHopperPhysics)
 
 DEFAULT_XML = "tailed_hopper/scene.xml"
 
@@ -83,6 +85,24 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
         self._last_action = tuple(state["last_action"])
         self._hop = state["hop"]
         self._apex = state["apex"]
+
+    # -- batch (hopper_envs.envs.vector) -------------------------------------------------
+    def _batch_view(self, bound: dict[str, np.ndarray], model):
+        physics = BatchTailedHopperPhysics(model, bound["qpos"], bound["qvel"],
+                                           bound["sensordata"])
+        return batch_view(self, physics, bound["time"])
+
+    def _batch_state(self) -> dict[str, Any]:
+        """The task state a vector env holds as arrays (with the physics constant that
+        domain randomisation changes)."""
+        return {"command": self.command, "_hops": self._hops, "_hop": self._hop,
+                "_apex": self._apex, "_nominal_stance": self._nominal_stance,
+                "_spring_scale": self.physics._spring_scale}
+
+    def _set_batch_state(self, state: dict[str, Any]) -> None:
+        state = dict(state)
+        self.physics.set_spring_scales(state.pop("_spring_scale"))
+        self.__dict__.update(state)
 
     def _update_task(self) -> None:
         p = self.physics

@@ -12,6 +12,7 @@ from hopper_envs import rewards
 from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonnegative,
                                    check_positive, check_range)
 from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
+from hopper_envs.envs.vector import BatchedVectorEnv
 
 _OBSERVATION = ObservationLayout(
     ("torso_height", "m"), ("torso_z_velocity", "m/s"), ("leg_deflection", "m"),
@@ -186,6 +187,15 @@ class VerticalHopEnv(TailedHopperEnv):
             "target_height": target,
             "time": self.data.time,
         }
+
+
+class VerticalHopVectorEnv(BatchedVectorEnv):
+    """``gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=N)``: N ``VerticalHopEnv``
+    simulations in one ``mujoco.batch`` (``hopper_envs.envs.vector``); the keyword
+    arguments are the single env's, plus ``max_episode_steps`` and ``nthread``."""
+
+    def __init__(self, num_envs: int = 1, **kwargs):
+        super().__init__(VerticalHopEnv, num_envs, **kwargs)
 
 
 # -- episode metrics -----------------------------------------------------------------------

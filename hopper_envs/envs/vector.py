@@ -1,0 +1,322 @@
+"""Native vector envs: ``num_envs`` simulations of one task in a ``mujoco.batch.Batch``.
+
+``gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=64)`` builds a ``BatchedVectorEnv``:
+one ``Batch.step`` call advances every simulation by ``frame_skip`` substeps on a thread
+pool, and the task logic (trackers, observation, reward terms, termination, info) runs
+once per step on ``(num_envs,)`` arrays.
+
+The task logic is not written twice. A task's per-step methods (``_update_task``,
+``_get_obs``, ``_reward_terms``, ``_is_terminated``, ``_task_info``) are written over
+``self._ops`` (``hopper_envs.ops``): the single env runs them on floats, and the vector
+env runs the same methods on a *batch view*, a shallow copy of one sub-env whose task state
+holds arrays, whose ``physics`` reads the batch (for example ``BatchTailedHopperPhysics``)
+and whose ``_ops`` is ``ARRAY``. Resets are rare (once per episode), so each sub-env keeps a
+full single env, which does its own ``reset`` (its random generator, command, domain
+randomisation and reset noise, exactly as ``gym.make`` would); its state is then copied
+into the batch. A vector env therefore reproduces ``num_envs`` single envs bit for bit,
+seeded as Gymnasium seeds sub-envs (``reset(seed=s)`` gives sub-env ``i`` the seed
+``s + i``): ``tests/test_vector.py`` checks it for every task with a native vector env.
+
+Gymnasium semantics per sub-env: autoreset ``NEXT_STEP`` (declared in
+``metadata["autoreset_mode"]``: the step after an episode ends resets that sub-env, ignores
+its action and returns its first observation with reward 0); ``info`` has the single env's
+keys as ``(num_envs,)`` arrays, each with its ``_<key>`` mask; ``info["physics_error"]`` is
+``None`` or a message per sub-env (a diverged simulation, or one that MuJoCo's batch
+reports as failed); a bad action raises ``ValueError`` and changes nothing; the registered
+``max_episode_steps`` truncates, as the ``TimeLimit`` wrapper does.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import os
+from typing import Any
+
+import mujoco
+import mujoco.batch
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from hopper_envs.ops import ARRAY
+
+#: the MjData state fields a sub-env's reset copies into the batch
+_STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied",
+                 "xfrc_applied")
+_BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
+              int(mujoco.mjtWarning.mjWARN_BADQVEL)]
+
+
+class BatchedVectorEnv(VectorEnv):
+    """``num_envs`` simulations of the single env ``env_class`` in one ``mujoco.batch``
+    (see the module docstring).
+
+    Args:
+        env_class: the task's single env class; it must implement ``_batch_view`` and
+            ``_batch_state``/``_set_batch_state`` (``TailedHopperEnv`` does).
+        num_envs: the number of sub-envs.
+        max_episode_steps: truncate each sub-env's episode after this many steps (the
+            registration's limit through ``gym.make_vec``); None for no limit.
+        nthread: threads of the batch; None for one per CPU core (at most ``num_envs``).
+        **kwargs: the single env's constructor arguments, for every sub-env.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, env_class: type, num_envs: int, max_episode_steps: int | None = None,
+                 nthread: int | None = None, **kwargs):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
+                or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if max_episode_steps is not None and (
+                isinstance(max_episode_steps, bool)
+                or not isinstance(max_episode_steps, (int, np.integer))
+                or max_episode_steps < 1):
+            raise ValueError(
+                f"max_episode_steps must be a positive integer or None, got "
+                f"{max_episode_steps!r}")
+        if nthread is None:
+            nthread = min(int(num_envs), os.cpu_count() or 1)
+        if isinstance(nthread, bool) or not isinstance(nthread, (int, np.integer)) \
+                or nthread < 1:
+            raise ValueError(f"nthread must be a positive integer or None, got {nthread!r}")
+        if kwargs.get("render_mode") is not None:
+            raise ValueError(
+                f"render_mode={kwargs['render_mode']!r}: a native vector env does not render;"
+                " render one simulation with gym.make (the same seed gives the same episode)")
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = max_episode_steps
+        #: one single env per sub-env: each does its own resets (and holds its model, which
+        #: domain randomisation changes per episode)
+        self.envs = [env_class(**kwargs) for _ in range(self.num_envs)]
+        first = self.envs[0]
+        self.frame_skip, self.dt = first.frame_skip, first.dt
+        self.single_observation_space = first.observation_space
+        self.single_action_space = first.action_space
+        self.observation_space = batch_space(first.observation_space, self.num_envs)
+        self.action_space = batch_space(first.action_space, self.num_envs)
+        self.metadata = {**self.metadata, "render_fps": first.metadata["render_fps"]}
+        self.reward_term_names = first.reward_term_names
+        self._per_env_models = first._randomizes_model()
+
+        self.batch = mujoco.batch.Batch(first.model, self.num_envs, nthread=int(nthread))
+        self._bound = {name: self.batch.bind(name) for name in (*_STATE_FIELDS, "sensordata")}
+        self._time = self._bound["time"]
+        self._nu = first.model.nu
+        self._ctrl_center, self._ctrl_half = first._ctrl_center, first._ctrl_half
+        self._min_advance = first._min_advance
+        self._view = first._batch_view(self._bound, self.batch.model)
+        self._view._set_batch_state(stack([e._batch_state() for e in self.envs]))
+        self._obs = np.zeros(self.observation_space.shape, dtype=np.float64)
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._started = False
+
+    # -- reset ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict | None = None):
+        """Reset every sub-env (or those of ``options["reset_mask"]``); ``seed`` is None,
+        one int (sub-env ``i`` gets ``seed + i``) or one seed per sub-env. The other
+        ``options`` go to every reset sub-env, as the single env's ``reset`` takes them."""
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is None:
+            ids = np.arange(self.num_envs)
+        else:
+            mask = np.asarray(mask)
+            if mask.shape != (self.num_envs,) or mask.dtype != bool:
+                raise ValueError(f"options['reset_mask'] must be a bool array of shape "
+                                 f"({self.num_envs},), got {mask!r}")
+            ids = np.flatnonzero(mask)
+        if seed is None:
+            seeds = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed: {len(seeds)} seeds for {self.num_envs} sub-envs")
+        for i in ids:  # validate before touching any state
+            self.envs[i]._command_from_options(options)
+        self._reset_ids(ids, seeds, options or None)
+        self._elapsed[ids] = 0
+        self._autoreset[ids] = False
+        self._started = True
+        view = self._view
+        self._obs = _obs_rows(view._get_obs(), self.num_envs)
+        info = self._info(view._task_info(), dict.fromkeys(
+            (f"reward_{n}" for n in self.reward_term_names), 0.0),
+            np.full(self.num_envs, None, dtype=object))
+        return self._obs.copy(), info
+
+    def _reset_ids(self, ids, seeds, options) -> None:
+        """Reset the sub-envs ``ids`` through their single envs and copy them in."""
+        if len(ids) == 0:
+            return
+        state = self._view._batch_state()
+        for i in ids:
+            env = self.envs[i]
+            env.reset(seed=seeds[i], options=options)
+            for name in _STATE_FIELDS:
+                self._bound[name][i] = getattr(env.data, name)
+            state = with_row(state, int(i), env._batch_state())
+        self._view._set_batch_state(state)
+        if self._per_env_models:
+            self.batch.set_models([e.model for e in self.envs])
+        self.batch.forward(ids)  # derived fields and sensors, as the single env's mj_forward
+
+    # -- step ----------------------------------------------------------------------------
+    def step(self, actions):
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        clipped = self._validate(actions)
+        resetting = self._autoreset
+        stepping = ~resetting
+        any_reset = bool(resetting.any())
+        ids = np.flatnonzero(stepping) if any_reset else None
+        self._bound["ctrl"][:] = self._ctrl_center + self._ctrl_half * clipped
+        t0 = self._time.copy()
+        bad0 = self._bad_state_warnings()
+        errors = np.full(self.num_envs, None, dtype=object)
+        if ids is None or len(ids):
+            try:
+                self.batch.step(ids, nstep=self.frame_skip)
+            except mujoco.batch.SimulationError as exc:
+                for sim in exc.ids:
+                    errors[sim] = f"MuJoCo error: {self.batch.error(int(sim))}"
+        diverged = stepping & ((self._time < t0 + self._min_advance)
+                               | ((t0 < self._min_advance)
+                                  & (self._bad_state_warnings() != bad0)))
+        for sim in np.flatnonzero(diverged):
+            if errors[sim] is None:
+                errors[sim] = self._divergence(int(sim))
+        failed = errors != None  # noqa: E711 (elementwise on an object array)
+
+        view = self._view
+        view._update_task()
+        if any_reset:
+            self._reset_ids(np.flatnonzero(resetting), [None] * self.num_envs, None)
+        observation = _obs_rows(view._get_obs(), self.num_envs)
+        if failed.any():
+            observation[failed] = self._obs[failed]
+        terms = view._reward_terms(clipped, healthy=~failed)
+        terms = {k: np.broadcast_to(v, (self.num_envs,)) for k, v in terms.items()}
+        reward = sum(terms.values())
+        terminated = failed | np.broadcast_to(view._is_terminated(), (self.num_envs,))
+        self._elapsed += 1
+        truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps
+                     else np.zeros(self.num_envs, dtype=bool))
+        if any_reset:
+            reward = np.where(resetting, 0.0, reward)
+            terms = {k: np.where(resetting, 0.0, v) for k, v in terms.items()}
+            terminated = terminated & stepping
+            self._elapsed[resetting] = 0
+            truncated = truncated & stepping
+        info = self._info(view._task_info(),
+                          {f"reward_{k}": v for k, v in terms.items()}, errors)
+        self._obs = observation
+        self._autoreset = terminated | truncated
+        return (observation.copy(), np.asarray(reward, dtype=np.float64), terminated,
+                truncated, info)
+
+    def _validate(self, actions) -> np.ndarray:
+        shape = (self.num_envs, self._nu)
+        try:
+            array = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"actions must be numeric with shape {shape}: {exc}") from exc
+        if array.shape != shape:
+            raise ValueError(f"actions have shape {array.shape}, expected {shape}")
+        if not np.isfinite(array).all():
+            bad = sorted(set(np.flatnonzero(~np.isfinite(array).all(axis=1)).tolist()))
+            raise ValueError(f"actions must be finite; sub-envs {bad} are not")
+        return np.clip(array, -1.0, 1.0)
+
+    def _bad_state_warnings(self) -> np.ndarray:
+        return self.batch.warning[:, _BAD_STATE, 1].sum(axis=1)
+
+    def _divergence(self, sim: int) -> str:
+        numbers = self.batch.warning[sim, :, 1]
+        summary = {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(numbers) if n}
+        return ("MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc); "
+                f"warnings: {summary}")
+
+    def _info(self, task: dict[str, Any], rewards: dict[str, Any],
+              errors: np.ndarray) -> dict[str, Any]:
+        info: dict[str, Any] = {}
+        mask = np.ones(self.num_envs, dtype=bool)
+        for key, value in (*task.items(), *rewards.items()):
+            info[key] = np.broadcast_to(value, (self.num_envs,)).copy()
+            info[f"_{key}"] = mask
+        info["physics_error"], info["_physics_error"] = errors, mask
+        return info
+
+    def close_extras(self, **kwargs) -> None:
+        for env in self.envs:
+            env.close()
+
+
+def _obs_rows(columns: np.ndarray, num_envs: int) -> np.ndarray:
+    """The ``(num_envs, dim)`` observation from a layout's ``(dim, num_envs)`` build."""
+    return np.ascontiguousarray(np.broadcast_to(columns, (columns.shape[0], num_envs)).T)
+
+
+# -- stacking task state -------------------------------------------------------------------
+def stack(values: list) -> Any:
+    """One container of ``(n,)`` arrays from ``n`` single-env values of the same structure:
+    numbers, bools and strings, and dicts, named tuples and dataclasses of them."""
+    first = values[0]
+    if isinstance(first, dict):
+        return {k: stack([v[k] for v in values]) for k in first}
+    if isinstance(first, tuple) and hasattr(first, "_fields"):
+        return type(first)(*(stack([getattr(v, f) for v in values]) for f in first._fields))
+    if dataclasses.is_dataclass(first):
+        out = copy.copy(first)
+        for f in dataclasses.fields(first):
+            setattr(out, f.name, stack([getattr(v, f.name) for v in values]))
+        return out
+    if isinstance(first, str):
+        return np.array(values, dtype="<U16")
+    return np.array(values)
+
+
+def with_row(container: Any, i: int, value: Any) -> Any:
+    """``container`` (from ``stack``) with row ``i`` set to the single-env ``value``; the
+    arrays are copied, never written in place (the task logic may share them)."""
+    if isinstance(container, dict):
+        return {k: with_row(c, i, value[k]) for k, c in container.items()}
+    if isinstance(container, tuple) and hasattr(container, "_fields"):
+        return type(container)(*(with_row(getattr(container, f), i, getattr(value, f))
+                                 for f in container._fields))
+    if dataclasses.is_dataclass(container):
+        out = copy.copy(container)
+        for f in dataclasses.fields(container):
+            setattr(out, f.name, with_row(getattr(container, f.name), i,
+                                          getattr(value, f.name)))
+        return out
+    array = np.array(container)  # a copy
+    array[i] = value
+    return array
+
+
+def batch_view(env, physics, time: np.ndarray):
+    """A shallow copy of the single env ``env`` that runs its task methods on a batch:
+    ``physics`` reads the batch, ``data.time`` is the batch's clock and ``_ops`` is
+    ``ARRAY`` (its task state is set with ``_set_batch_state``)."""
+    view = copy.copy(env)
+    view._ops = ARRAY
+    view.physics = physics
+    view.data = _BatchClock(time)
+    return view
+
+
+class _BatchClock:
+    """The ``data.time`` a batch view reads: a copy of the batch's clock."""
+
+    def __init__(self, time: np.ndarray):
+        self._time = time
+
+    @property
+    def time(self) -> np.ndarray:
+        return self._time.copy()
