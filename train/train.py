@@ -34,6 +34,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from hopper_envs.rollout import command_grid, run_episode, summarize
 from hopper_envs.tasks import task
+from train.vec_env import VEC_KINDS, default_vec, has_native, make_venv
 from train import policies, runs, zoo
 
 #: keys of config.yml that are ours or rl-zoo's, not the algorithm's constructor's
@@ -61,6 +62,7 @@ class Args:
     progress_bar: bool = True
     verbose: int = 0
     threads: int = 1
+    vec: str | None = None
 
 
 def parse_args(argv=None) -> Args:
@@ -83,6 +85,10 @@ def parse_args(argv=None) -> Args:
     p.add_argument("--no-progress-bar", dest="progress_bar", action="store_false")
     p.add_argument("--verbose", type=int, default=0)
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
+    p.add_argument("--vec", choices=list(VEC_KINDS), default=None,
+                   help="vector env: native (gym.make_vec on mujoco.batch; the default "
+                        "where the task has one and the run is not residual), dummy or "
+                        "subproc (SB3's, of single envs)")
     ns = p.parse_args(argv)
     args = Args(**vars(ns))
     for name in ("timesteps", "n_envs", "checkpoint_freq", "eval_freq", "eval_episodes",
@@ -173,6 +179,16 @@ def main(argv=None) -> Path:
     args = parse_args(argv)
     torch.set_num_threads(args.threads)
     algo_cls = {"ppo": PPO, "sac": SAC}[args.algo]
+    try:  # checked before a run folder is written
+        vec = args.vec or default_vec(args.env, args.residual)
+    except ValueError as error:
+        raise SystemExit(f"python -m train: error: --env: {error}") from None
+    if vec == "native" and args.residual:
+        raise SystemExit("python -m train: error: --vec native: a residual run's baseline "
+                         "runs on single envs; use --vec dummy or subproc")
+    if vec == "native" and not has_native(args.env):
+        raise SystemExit(f"python -m train: error: --vec native: {args.env} has no native "
+                         "vector env; use --vec dummy or subproc")
     if args.resume:
         run_dir = Path(args.resume)
         _check_run_folder(run_dir)
@@ -215,8 +231,10 @@ def main(argv=None) -> Path:
 
     normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
         else None
-    venv = make_vec_env(env_fn, n_envs=config["n_envs"], seed=args.seed,
-                        vec_env_cls=DummyVecEnv)
+    try:
+        venv = make_venv(vec, args.env, config["n_envs"], args.seed, env_fn, env_kwargs)
+    except ValueError as error:
+        raise SystemExit(f"python -m train: error: --vec {vec}: {error}") from None
     eval_venv = make_vec_env(eval_env_fn, n_envs=1, seed=EVAL_SEED, vec_env_cls=DummyVecEnv)
 
     if args.resume:

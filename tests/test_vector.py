@@ -1,0 +1,179 @@
+"""Native vector envs (``gym.make_vec`` on ``mujoco.batch``): bit-identical to N single
+envs, Gymnasium's NEXT_STEP autoreset, per-sub-env faults and bad input; and the SB3
+adapter's same-step reset."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hopper_envs  # noqa: F401
+from hopper_envs.envs.vector import BatchedVectorEnv
+from hopper_envs.tasks import TASKS
+
+NATIVE = [spec.env_id for spec in TASKS.values() if spec.vector_entry_point]
+#: per env: constructor arguments that exercise more of the task (domain randomisation)
+VARIANTS = {"hopper_envs/ForwardHop-v0": dict(
+    leg_stiffness_scale_range=(0.8, 1.2), body_mass_scale_range=(0.9, 1.1),
+    tail_mass_scale_range=(0.8, 1.2), friction_range=(0.6, 1.0))}
+
+
+def _same(a, b) -> bool:
+    return a == b or (a != a and b != b)  # nan == nan
+
+
+def _compare(env_id: str, kwargs: dict, n: int, steps: int, seed: int,
+             max_episode_steps: int | None = None) -> int:
+    """Step ``gym.make_vec`` and ``n`` ``gym.make`` envs on the same random actions with
+    Gymnasium's NEXT_STEP autoreset done by hand; every observation, reward, flag and info
+    value must be equal. Returns the number of episode ends seen."""
+    make = dict(kwargs, max_episode_steps=max_episode_steps) if max_episode_steps else kwargs
+    venv = gym.make_vec(env_id, num_envs=n, **make)
+    assert isinstance(venv, BatchedVectorEnv)
+    envs = [gym.make(env_id, **make) for _ in range(n)]
+    rng = np.random.default_rng(seed)
+    obs, info = venv.reset(seed=seed)
+    singles = [e.reset(seed=seed + i) for i, e in enumerate(envs)]
+    assert np.array_equal(obs, np.array([o for o, _ in singles]))
+    for i, (_, single_info) in enumerate(singles):
+        for key, value in single_info.items():
+            assert _same(value, info[key][i]), (key, i)
+    ends, autoreset = 0, [False] * n
+    for t in range(steps):
+        actions = rng.uniform(-1.2, 1.2, size=venv.action_space.shape).astype(np.float32)
+        obs, reward, terminated, truncated, info = venv.step(actions)
+        for i, env in enumerate(envs):
+            if autoreset[i]:
+                o, single_info = env.reset()
+                r, te, tr = 0.0, False, False
+            else:
+                o, r, te, tr, single_info = env.step(actions[i])
+            autoreset[i] = te or tr
+            ends += autoreset[i]
+            assert np.array_equal(o, obs[i]), (t, i)
+            assert (r, te, tr) == (reward[i], terminated[i], truncated[i]), (t, i)
+            assert set(single_info) <= set(info)
+            for key, value in single_info.items():
+                assert _same(value, info[key][i]), (t, i, key, value, info[key][i])
+    venv.close()
+    return ends
+
+
+@pytest.mark.parametrize("env_id", NATIVE)
+def test_vector_env_is_n_single_envs_bit_for_bit(env_id):
+    # short episodes (a time limit of 150 steps) so that resets, commands and the NEXT_STEP
+    # autoreset come round many times within the test
+    ends = _compare(env_id, {}, n=3, steps=700, seed=11, max_episode_steps=150)
+    assert ends >= 3 * 4
+
+
+@pytest.mark.parametrize("env_id", [e for e in NATIVE if e in VARIANTS])
+def test_vector_env_with_domain_randomisation_is_n_single_envs(env_id):
+    assert _compare(env_id, VARIANTS[env_id], n=3, steps=500, seed=12,
+                    max_episode_steps=120) >= 3 * 4
+
+
+@pytest.mark.parametrize("env_id", NATIVE)
+def test_vector_env_declares_next_step_autoreset_and_info_masks(env_id):
+    venv = gym.make_vec(env_id, num_envs=2)
+    assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    _, info = venv.reset(seed=0)
+    for key in [k for k in info if not k.startswith("_")]:
+        assert info[f"_{key}"].shape == (2,) and info[f"_{key}"].all()
+        assert len(info[key]) == 2
+    assert list(info["physics_error"]) == [None, None]
+    venv.close()
+
+
+@pytest.mark.parametrize("env_id", NATIVE)
+def test_bad_actions_raise_and_change_nothing(env_id):
+    venv = gym.make_vec(env_id, num_envs=2)
+    obs, _ = venv.reset(seed=0)
+    qpos = venv.batch.bind("qpos").copy()
+    nu = venv.single_action_space.shape[0]
+    bad = np.zeros((2, nu))
+    bad[1, 0] = np.nan
+    for actions, match in ((bad, "finite"), (np.zeros((3, nu)), "shape"),
+                           ("left", "numeric"), (np.zeros(nu), "shape")):
+        with pytest.raises(ValueError, match=match):
+            venv.step(actions)
+    assert np.array_equal(venv.batch.bind("qpos"), qpos)
+    # the next good step is the first step after reset, as for a fresh vector env
+    fresh = gym.make_vec(env_id, num_envs=2)
+    fresh.reset(seed=0)
+    a = np.full((2, nu), 0.3, dtype=np.float32)
+    assert np.array_equal(venv.step(a)[0], fresh.step(a)[0])
+    venv.close()
+    fresh.close()
+
+
+def test_constructor_and_reset_arguments_are_checked():
+    env_id = NATIVE[0]
+    for kwargs, match in ((dict(num_envs=0), "num_envs"), (dict(num_envs=2, nthread=0),
+                                                           "nthread"),
+                          (dict(num_envs=2, render_mode="rgb_array"), "render_mode"),
+                          (dict(num_envs=2, max_episode_steps=0), "max_episode_steps")):
+        with pytest.raises(ValueError, match=match):
+            gym.make_vec(env_id, **kwargs)
+    venv = gym.make_vec(env_id, num_envs=2)
+    with pytest.raises(ValueError, match="seed"):
+        venv.reset(seed=[1, 2, 3])
+    with pytest.raises(ValueError, match="reset_mask"):
+        venv.reset(options={"reset_mask": [1, 0]})
+    with pytest.raises(ValueError, match="unknown"):
+        venv.reset(options={"no_such_option": 1})
+    with pytest.raises(RuntimeError, match="reset"):
+        venv.step(np.zeros(venv.action_space.shape))
+    venv.close()
+
+
+def test_a_diverged_sub_env_reports_physics_error_and_ends_alone():
+    venv = gym.make_vec(NATIVE[0], num_envs=3)
+    venv.reset(seed=0)
+    actions = np.zeros(venv.action_space.shape, dtype=np.float32)
+    obs0, *_ = venv.step(actions)
+    venv.batch.bind("qvel")[1, :] = 1e30  # beyond mjMAXVAL: MuJoCo resets the simulation
+    obs, reward, terminated, truncated, info = venv.step(actions)
+    assert list(terminated) == [False, True, False]
+    assert info["physics_error"][0] is None and info["physics_error"][2] is None
+    assert "diverged" in info["physics_error"][1]
+    assert np.array_equal(obs[1], obs0[1])  # the last good observation, as the single env
+    obs, reward, terminated, truncated, info = venv.step(actions)  # NEXT_STEP: reset
+    assert reward[1] == 0.0 and not terminated[1] and info["physics_error"][1] is None
+    venv.close()
+
+
+def test_reset_mask_resets_only_those_sub_envs():
+    venv = gym.make_vec(NATIVE[0], num_envs=3)
+    venv.reset(seed=0)
+    a = np.full(venv.action_space.shape, 0.5, dtype=np.float32)
+    for _ in range(20):
+        obs, *_ = venv.step(a)
+    again, _ = venv.reset(options={"reset_mask": np.array([False, True, False])})
+    assert np.array_equal(again[[0, 2]], obs[[0, 2]])
+    assert not np.array_equal(again[1], obs[1])
+    assert venv.batch.bind("time")[1] == 0.0 and venv.batch.bind("time")[0] > 0.0
+    venv.close()
+
+
+def test_sb3_adapter_resets_in_the_same_step_with_the_terminal_observation():
+    pytest.importorskip("stable_baselines3")
+    from train.vec_env import NativeVecEnv
+
+    env_id = NATIVE[0]
+    venv = NativeVecEnv(gym.make_vec(env_id, num_envs=2, max_episode_steps=5),
+                        info_keys=["reward_alive"])
+    venv.seed(7)
+    first = venv.reset()
+    single = gym.make(env_id, max_episode_steps=5)
+    assert np.array_equal(first[1], single.reset(seed=8)[0])
+    a = np.zeros((2,) + venv.action_space.shape, dtype=np.float32)
+    for t in range(5):
+        obs, rewards, dones, infos = venv.step(a)
+        last, *_ = single.step(a[1])
+        assert "reward_alive" in infos[0]
+    assert dones.all() and all(i["TimeLimit.truncated"] for i in infos)
+    assert np.array_equal(infos[1]["terminal_observation"], last)
+    assert np.array_equal(obs[1], single.reset()[0])  # already the next episode's first
+    venv.close()

@@ -1,0 +1,131 @@
+"""Stable-Baselines3 on a native vector env (``hopper_envs.envs.vector``).
+
+``NativeVecEnv`` adapts a Gymnasium vector env with ``NEXT_STEP`` autoreset (the suite's
+``gym.make_vec`` envs) to SB3's ``VecEnv``, whose contract differs:
+
+* SB3 resets a finished sub-env in the same step: the returned observation is the next
+  episode's first, the final one is ``infos[i]["terminal_observation"]`` and
+  ``infos[i]["TimeLimit.truncated"]`` says the episode was cut by the time limit. The
+  adapter resets the finished sub-envs at once with ``reset(options={"reset_mask": done})``;
+* infos are lean: a list of dicts with only what SB3 reads (``terminal_observation``,
+  ``TimeLimit.truncated`` and, on the last step of an episode, ``episode`` from
+  ``VecMonitor``), plus the env's own keys named in ``info_keys`` (the training callbacks
+  ask for the ``reward_<term>`` keys). Copying every key into 64 dicts per step costs more
+  than the physics.
+
+``make_venv`` builds what ``python -m train --vec native|dummy|subproc`` trains on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import (DummyVecEnv, SubprocVecEnv, VecEnv,
+                                              VecMonitor)
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
+
+from hopper_envs.tasks import task
+
+VEC_KINDS = ("native", "dummy", "subproc")
+
+
+class NativeVecEnv(VecEnv):
+    """SB3 ``VecEnv`` over a Gymnasium ``NEXT_STEP`` vector env (see the module docstring).
+
+    Args:
+        venv: the vector env, e.g. ``gym.make_vec(env_id, num_envs=n)``.
+        info_keys: the env's info keys copied into every step's per-sub-env dicts.
+    """
+
+    def __init__(self, venv: gym.vector.VectorEnv, info_keys: Sequence[str] = ()):
+        self.venv = venv
+        self.info_keys = tuple(info_keys)
+        super().__init__(venv.num_envs, venv.single_observation_space,
+                         venv.single_action_space)
+        self._actions = None
+
+    def reset(self) -> np.ndarray:
+        seeds = self._seeds if any(s is not None for s in self._seeds) else None
+        options = [o for o in self._options if o]  # SB3 keeps one dict per sub-env
+        if any(o != options[0] for o in options) or 0 < len(options) < self.num_envs:
+            raise ValueError("a native vector env resets every sub-env with the same "
+                             f"options; got {self._options}")
+        obs, _ = self.venv.reset(seed=seeds, options=options[0] if options else None)
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
+        done = terminated | truncated
+        infos = [{} for _ in range(self.num_envs)]
+        for key in self.info_keys:
+            values = info[key]
+            for i, d in enumerate(infos):
+                d[key] = values[i]
+        if done.any():
+            final = obs
+            obs, _ = self.venv.reset(options={"reset_mask": done})
+            for i in np.flatnonzero(done):
+                infos[i]["terminal_observation"] = final[i]
+                infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        return obs, rewards.astype(np.float32), done, infos
+
+    def close(self) -> None:
+        self.venv.close()
+
+    def get_attr(self, attr_name, indices=None):
+        return [getattr(self.venv, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name, value, indices=None) -> None:
+        setattr(self.venv, attr_name, value)
+
+    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+        return [getattr(self.venv, method_name)(*method_args, **method_kwargs)
+                for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self):
+        raise NotImplementedError("a native vector env does not render; use gym.make")
+
+
+def has_native(env_id: str) -> bool:
+    """Whether ``env_id`` has a native vector env (its row's ``vector_entry_point``)."""
+    return task(env_id).vector_entry_point is not None
+
+
+def default_vec(env_id: str, residual: bool) -> str:
+    """``native`` where the task has a native vector env (and the run is not residual:
+    the residual's baseline runs on single envs), else ``dummy``."""
+    return "native" if has_native(env_id) and not residual else "dummy"
+
+
+def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
+              env_kwargs: dict | None = None) -> VecEnv:
+    """The SB3 vector env of ``python -m train --vec kind``, seeded with ``seed`` (sub-env
+    ``i`` gets ``seed + i`` in every kind) and monitored (episode returns and lengths).
+
+    ``native``: ``gym.make_vec`` (``NativeVecEnv``, needs the task's native vector env),
+    with the ``reward_<term>`` info keys; ``dummy`` and ``subproc``: SB3's ``make_vec_env``
+    of ``env_fn`` with ``DummyVecEnv`` or ``SubprocVecEnv``.
+    """
+    if kind not in VEC_KINDS:
+        raise ValueError(f"vec={kind!r}: unknown; known: {list(VEC_KINDS)}")
+    if kind != "native":
+        cls = DummyVecEnv if kind == "dummy" else SubprocVecEnv
+        return make_vec_env(env_fn, n_envs=n_envs, seed=seed, vec_env_cls=cls)
+    if not has_native(env_id):
+        raise ValueError(f"vec='native': {env_id} has no native vector env "
+                         "(use --vec dummy)")
+    vector = gym.make_vec(env_id, num_envs=n_envs, **(env_kwargs or {}))
+    venv = NativeVecEnv(vector, [f"reward_{n}" for n in vector.reward_term_names])
+    venv.seed(seed)
+    return VecMonitor(venv)
