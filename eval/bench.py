@@ -13,6 +13,19 @@ For each env it measures, on the unwrapped env with pre-drawn random actions:
 
 and Gymnasium's ``Hopper-v5`` bare env against its own raw limit, in the same run. Each
 figure is the best of ``--repeats`` timings of ``--steps`` steps.
+
+For the tasks with a native vector env (``gym.make_vec`` on ``mujoco.batch``) a second
+table gives env steps/s, also as a ratio to the same raw single-thread limit:
+
+* ``native N``: the native vector env at N = 1, 16 and 64 sub-envs (the batch's threads,
+  one per core);
+* ``sync 16``, ``async 16``: Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` of 16
+  single envs;
+* ``ppo dummy``, ``ppo native``: PPO end to end (rollouts and updates) with the env's yml
+  block, on SB3's ``DummyVecEnv`` (today's path) and on the native vector env, for
+  ``--ppo-steps`` steps; and ``ppo native 64``: the same on 64 sub-envs with the block's
+  rollout size (``n_steps`` = block ``n_envs * n_steps / 64``), a speed figure only (no
+  yml block ships it).
 """
 
 from __future__ import annotations
@@ -132,6 +145,74 @@ def bench_gymnasium_hopper(steps: int, repeats: int) -> dict:
     return out
 
 
+def time_vector(venv, steps: int) -> float:
+    """Seconds per env step (sub-env steps) of a Gymnasium vector env on random actions."""
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, size=(max(1, steps // venv.num_envs),)
+                          + venv.action_space.shape).astype(np.float32)
+    venv.reset(seed=0)
+    t = time.perf_counter()
+    for a in actions:
+        venv.step(a)
+    return (time.perf_counter() - t) / (len(actions) * venv.num_envs)
+
+
+def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None) -> float:
+    """Seconds per env step of PPO learning ``steps`` steps with the env's yml block on
+    ``--vec vec`` (``n_envs`` sub-envs with the block's rollout size, when given)."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from train import policies
+    from train.train import _NON_ALGO_KEYS, _expression, load_hyperparams
+    from train.vec_env import make_venv
+
+    torch.set_num_threads(1)
+    config = load_hyperparams("ppo", env_id)
+    if n_envs is not None:
+        rollout = config["n_envs"] * config["n_steps"]
+        config["n_envs"], config["n_steps"] = n_envs, max(1, rollout // n_envs)
+    env_kwargs = config.get("env_kwargs") or {}
+    venv = make_venv(vec, env_id, config["n_envs"], 0,
+                     lambda: policies.make_env(env_id, env_kwargs), env_kwargs)
+    if config.get("normalize"):
+        venv = VecNormalize(venv, **_expression(config["normalize"]))
+    kwargs = {k: v for k, v in config.items() if k not in _NON_ALGO_KEYS}
+    model = PPO(config["policy"], venv, seed=0, device="cpu",
+                policy_kwargs=_expression(config.get("policy_kwargs", "dict()")), **kwargs)
+    rollout = config["n_envs"] * config["n_steps"]
+    total = max(rollout, steps // rollout * rollout)
+    t = time.perf_counter()
+    model.learn(total_timesteps=total)
+    seconds = (time.perf_counter() - t) / total
+    venv.close()
+    return seconds
+
+
+def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: int,
+                 ppo: bool) -> dict:
+    from gymnasium.vector import AsyncVectorEnv, SyncVectorEnv
+
+    out = {"raw": raw}
+    for n in (1, 16, 64):
+        def native(n=n):
+            venv = gym.make_vec(env_id, num_envs=n)
+            seconds = time_vector(venv, steps)
+            venv.close()
+            return seconds
+        out[f"native {n}"] = 1.0 / _best(native, repeats)
+    for name, cls in (("sync 16", SyncVectorEnv), ("async 16", AsyncVectorEnv)):
+        venv = cls([lambda: gym.make(env_id)] * 16)
+        out[name] = 1.0 / _best(lambda: time_vector(venv, steps), repeats)
+        venv.close()
+    if ppo:
+        out["ppo dummy"] = 1.0 / time_ppo(env_id, "dummy", ppo_steps)
+        out["ppo native"] = 1.0 / time_ppo(env_id, "native", ppo_steps)
+        out["ppo native 64"] = 1.0 / time_ppo(env_id, "native", ppo_steps, n_envs=64)
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m eval bench", description=__doc__.split("\n")[0])
     p.add_argument("--env", action="append", default=None, help="env id (repeatable)")
@@ -139,6 +220,10 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--no-policy", dest="policy", action="store_false",
                    help="skip the residual-with-policy figure (needs torch)")
+    p.add_argument("--ppo-steps", type=int, default=65_536,
+                   help="env steps of each PPO end-to-end timing")
+    p.add_argument("--no-vector", dest="vector", action="store_false",
+                   help="skip the vector-env table")
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
     if args.steps < 10 or args.repeats < 1:
@@ -159,6 +244,23 @@ def main(argv=None) -> int:
         cells = [f"{r[k]:,.0f} ({r[k] / r['raw']:.3f})" if k in r else "-" for k in columns]
         print(f"| {env_id.split('/')[-1]} | {r['frame_skip']} x {r['timestep'] * 1e3:g} ms | "
               + " | ".join(cells) + " |")
+    vector = {}
+    if args.vector:
+        for env_id in args.env or hopper_envs.ENV_IDS:
+            if task(env_id).vector_entry_point:
+                vector[env_id] = bench_vector(env_id, results[env_id]["raw"], args.steps,
+                                              args.repeats, args.ppo_steps, args.policy)
+    if vector:
+        columns = ("native 1", "native 16", "native 64", "sync 16", "async 16",
+                   "ppo dummy", "ppo native", "ppo native 64")
+        print("\n| env (vector) | " + " | ".join(f"{c} (steps/s, x raw)" for c in columns)
+              + " |")
+        print("|---|" + "---|" * len(columns))
+        for env_id, r in vector.items():
+            cells = [f"{r[k]:,.0f} ({r[k] / r['raw']:.2f})" if k in r else "-"
+                     for k in columns]
+            print(f"| {env_id.split('/')[-1]} | " + " | ".join(cells) + " |")
+        results["vector"] = vector
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

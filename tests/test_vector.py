@@ -53,6 +53,8 @@ def _compare(env_id: str, kwargs: dict, n: int, steps: int, seed: int,
             ends += autoreset[i]
             assert np.array_equal(o, obs[i]), (t, i)
             assert (r, te, tr) == (reward[i], terminated[i], truncated[i]), (t, i)
+            # (a wrapper's key, such as TimeLimit.truncated, is not the env's)
+            single_info = {k: v for k, v in single_info.items() if "." not in k}
             assert set(single_info) <= set(info)
             for key, value in single_info.items():
                 assert _same(value, info[key][i]), (t, i, key, value, info[key][i])
@@ -169,11 +171,29 @@ def test_sb3_adapter_resets_in_the_same_step_with_the_terminal_observation():
     single = gym.make(env_id, max_episode_steps=5)
     assert np.array_equal(first[1], single.reset(seed=8)[0])
     a = np.zeros((2,) + venv.action_space.shape, dtype=np.float32)
+    total = 0.0
     for t in range(5):
         obs, rewards, dones, infos = venv.step(a)
-        last, *_ = single.step(a[1])
+        last, r, *_ = single.step(a[1])
+        total += r
         assert "reward_alive" in infos[0]
     assert dones.all() and all(i["TimeLimit.truncated"] for i in infos)
+    assert [i["episode"]["l"] for i in infos] == [5, 5]
+    assert infos[1]["episode"]["r"] == pytest.approx(total)
     assert np.array_equal(infos[1]["terminal_observation"], last)
     assert np.array_equal(obs[1], single.reset()[0])  # already the next episode's first
     venv.close()
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--residual", "--vec", "native"], "residual"),
+    (["--vec", "native", "--env", "hopper_envs/FrontFlip-v0"], "no native vector env"),
+])
+def test_train_refuses_a_native_vec_it_cannot_run_and_writes_nothing(tmp_path, extra, match):
+    pytest.importorskip("stable_baselines3")
+    from train.train import main
+
+    argv = ["--env", NATIVE[0], "--algo", "ppo", "--log-dir", str(tmp_path), *extra]
+    with pytest.raises(SystemExit, match=match):
+        main(argv)
+    assert not any(tmp_path.iterdir())

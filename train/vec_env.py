@@ -8,23 +8,25 @@
   ``infos[i]["TimeLimit.truncated"]`` says the episode was cut by the time limit. The
   adapter resets the finished sub-envs at once with ``reset(options={"reset_mask": done})``;
 * infos are lean: a list of dicts with only what SB3 reads (``terminal_observation``,
-  ``TimeLimit.truncated`` and, on the last step of an episode, ``episode`` from
-  ``VecMonitor``), plus the env's own keys named in ``info_keys`` (the training callbacks
-  ask for the ``reward_<term>`` keys). Copying every key into 64 dicts per step costs more
-  than the physics.
+  ``TimeLimit.truncated`` and, on the last step of an episode, ``episode``: return, length
+  and time, as SB3's ``Monitor`` writes it), plus the env's own keys named in ``info_keys``
+  (the training callbacks ask for the ``reward_<term>`` keys). Copying every key into 64
+  dicts per step costs more than the physics. (The adapter monitors itself rather than
+  through ``VecMonitor``, so that training and evaluation vector envs have the same wrapper
+  structure, which ``VecNormalize``'s synchronisation needs.)
 
 ``make_venv`` builds what ``python -m train --vec native|dummy|subproc`` trains on.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import (DummyVecEnv, SubprocVecEnv, VecEnv,
-                                              VecMonitor)
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 from hopper_envs.tasks import task
@@ -46,6 +48,9 @@ class NativeVecEnv(VecEnv):
         super().__init__(venv.num_envs, venv.single_observation_space,
                          venv.single_action_space)
         self._actions = None
+        self._returns = np.zeros(self.num_envs)
+        self._lengths = np.zeros(self.num_envs, dtype=np.int64)
+        self._t_start = time.time()
 
     def reset(self) -> np.ndarray:
         seeds = self._seeds if any(s is not None for s in self._seeds) else None
@@ -54,6 +59,7 @@ class NativeVecEnv(VecEnv):
             raise ValueError("a native vector env resets every sub-env with the same "
                              f"options; got {self._options}")
         obs, _ = self.venv.reset(seed=seeds, options=options[0] if options else None)
+        self._returns[:], self._lengths[:] = 0.0, 0
         self._reset_seeds()
         self._reset_options()
         return obs
@@ -64,6 +70,8 @@ class NativeVecEnv(VecEnv):
     def step_wait(self) -> VecEnvStepReturn:
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
         done = terminated | truncated
+        self._returns += rewards
+        self._lengths += 1
         infos = [{} for _ in range(self.num_envs)]
         for key in self.info_keys:
             values = info[key]
@@ -75,6 +83,10 @@ class NativeVecEnv(VecEnv):
             for i in np.flatnonzero(done):
                 infos[i]["terminal_observation"] = final[i]
                 infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+                infos[i]["episode"] = {"r": float(self._returns[i]),
+                                       "l": int(self._lengths[i]),
+                                       "t": round(time.time() - self._t_start, 6)}
+            self._returns[done], self._lengths[done] = 0.0, 0
         return obs, rewards.astype(np.float32), done, infos
 
     def close(self) -> None:
@@ -111,7 +123,7 @@ def default_vec(env_id: str, residual: bool) -> str:
 def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
               env_kwargs: dict | None = None) -> VecEnv:
     """The SB3 vector env of ``python -m train --vec kind``, seeded with ``seed`` (sub-env
-    ``i`` gets ``seed + i`` in every kind) and monitored (episode returns and lengths).
+    ``i`` gets ``seed + i`` in every kind) and monitored (``info["episode"]``).
 
     ``native``: ``gym.make_vec`` (``NativeVecEnv``, needs the task's native vector env),
     with the ``reward_<term>`` info keys; ``dummy`` and ``subproc``: SB3's ``make_vec_env``
@@ -128,4 +140,4 @@ def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
     vector = gym.make_vec(env_id, num_envs=n_envs, **(env_kwargs or {}))
     venv = NativeVecEnv(vector, [f"reward_{n}" for n in vector.reward_term_names])
     venv.seed(seed)
-    return VecMonitor(venv)
+    return venv

@@ -201,7 +201,7 @@ class BatchedVectorEnv(VectorEnv):
         if failed.any():
             observation[failed] = self._obs[failed]
         terms = view._reward_terms(clipped, healthy=~failed)
-        terms = {k: np.broadcast_to(v, (self.num_envs,)) for k, v in terms.items()}
+        terms = {k: v if np.ndim(v) else np.full(self.num_envs, v) for k, v in terms.items()}
         reward = sum(terms.values())
         terminated = failed | np.broadcast_to(view._is_terminated(), (self.num_envs,))
         self._elapsed += 1
@@ -246,8 +246,12 @@ class BatchedVectorEnv(VectorEnv):
               errors: np.ndarray) -> dict[str, Any]:
         info: dict[str, Any] = {}
         mask = np.ones(self.num_envs, dtype=bool)
+        n = self.num_envs
         for key, value in (*task.items(), *rewards.items()):
-            info[key] = np.broadcast_to(value, (self.num_envs,)).copy()
+            if type(value) is np.ndarray and value.shape == (n,):
+                info[key] = value.copy()  # the task state's arrays stay the env's own
+            else:
+                info[key] = np.full(n, value)
             info[f"_{key}"] = mask
         info["physics_error"], info["_physics_error"] = errors, mask
         return info
