@@ -10,7 +10,8 @@ bit for bit (``ARRAY.exp`` maps ``math.exp`` over the entries rather than callin
 
 Rules for code written over ``ops``: use ``&`` and ``|`` on booleans (never ``and``, ``or``,
 ``if``), ``ops.not_`` for negation and ``ops.where`` for selects; ``abs``, ``+``, ``*``,
-comparisons and ``x + flag`` (a count) work on both types as they are.
+comparisons and ``x + flag`` (a count) work on both types as they are. ``round`` rounds
+half to even in both (Python's ``round`` and ``np.round``).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def _array_exp(x: np.ndarray) -> np.ndarray:
 
 #: one simulation: Python floats and bools
 SCALAR = SimpleNamespace(where=_scalar_where, not_=_scalar_not, exp=math.exp,
-                         minimum=min, name="scalar")
+                         minimum=min, round=round, name="scalar")
 #: a batch: numpy arrays of shape (num_envs,)
 ARRAY = SimpleNamespace(where=np.where, not_=np.logical_not, exp=_array_exp,
-                        minimum=np.minimum, name="array")
+                        minimum=np.minimum, round=np.round, name="array")

@@ -164,6 +164,7 @@ TASKS: dict[str, TaskSpec] = {spec.env_id: spec for spec in (
     TaskSpec(
         env_id="hopper_envs/FrontFlip-v0",
         entry_point="hopper_envs.envs.front_flip:FrontFlipEnv",
+        vector_entry_point="hopper_envs.envs.front_flip:FrontFlipVectorEnv",
         max_episode_steps=2500,
         baseline="baselines.flip:FlipController",
         metrics="hopper_envs.envs.front_flip:episode_metrics",

@@ -70,6 +70,37 @@ def test_vector_env_is_n_single_envs_bit_for_bit(env_id):
     assert ends >= 3 * 4
 
 
+@pytest.mark.parametrize("env_id", NATIVE)
+def test_vector_env_follows_single_envs_driven_by_their_baseline(env_id):
+    # the baseline's actions reach what random ones do not: FrontFlip's flips, landings and
+    # hops after landing, ForwardHop's steady hopping, VerticalHop's pumped apexes
+    from hopper_envs.tasks import task
+
+    n, steps = 2, 1500
+    envs = [gym.make(env_id) for _ in range(n)]
+    controllers = [task(env_id).make_baseline(e.unwrapped) for e in envs]
+    venv = gym.make_vec(env_id, num_envs=n)
+    obs, _ = venv.reset(seed=21)
+    for i, (env, controller) in enumerate(zip(envs, controllers)):
+        assert np.array_equal(env.reset(seed=21 + i)[0], obs[i])
+        controller.reset()
+    for t in range(steps):
+        actions = np.array([c.act(e.unwrapped) for e, c in zip(envs, controllers)],
+                           dtype=np.float32)
+        obs, reward, terminated, truncated, info = venv.step(actions)
+        for i, env in enumerate(envs):
+            o, r, te, tr, single_info = env.step(actions[i])
+            assert np.array_equal(o, obs[i]) and r == reward[i], (t, i)
+            for key, value in single_info.items():
+                if "." not in key:
+                    assert _same(value, info[key][i]), (t, i, key)
+        if terminated.any() or truncated.any():
+            break
+    if env_id.endswith("FrontFlip-v0"):
+        assert info["landing_state"].tolist() == ["upright"] * n  # the flips were compared
+    venv.close()
+
+
 @pytest.mark.parametrize("env_id", [e for e in NATIVE if e in VARIANTS])
 def test_vector_env_with_domain_randomisation_is_n_single_envs(env_id):
     assert _compare(env_id, VARIANTS[env_id], n=3, steps=500, seed=12,
@@ -187,7 +218,7 @@ def test_sb3_adapter_resets_in_the_same_step_with_the_terminal_observation():
 
 @pytest.mark.parametrize("extra, match", [
     (["--residual", "--vec", "native"], "residual"),
-    (["--vec", "native", "--env", "hopper_envs/FrontFlip-v0"], "no native vector env"),
+    (["--vec", "native", "--env", "hopper_envs/TailReorient3D-v0"], "no native vector env"),
 ])
 def test_train_refuses_a_native_vec_it_cannot_run_and_writes_nothing(tmp_path, extra, match):
     pytest.importorskip("stable_baselines3")

@@ -10,15 +10,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from hopper_envs.ops import SCALAR
+
 TWO_PI = 2.0 * math.pi
 
 #: landing states
 PENDING, UPRIGHT, OFF = "pending", "upright", "off"
 
 
-def upright_error(pitch: float) -> float:
+def upright_error(pitch: float, ops=SCALAR) -> float:
     """Pitch from the nearest upright attitude (a multiple of 2 pi), rad, in [-pi, pi]."""
-    return pitch - TWO_PI * round(pitch / TWO_PI)
+    return pitch - TWO_PI * ops.round(pitch / TWO_PI)
 
 
 @dataclass
@@ -67,30 +69,33 @@ class FlipTracker:
     @property
     def success(self) -> bool:
         """The success predicate (see the class docstring)."""
-        return self.landing_state == UPRIGHT and self.hops_after_landing >= self.hops_needed
+        return (self.landing_state == UPRIGHT) & (self.hops_after_landing >= self.hops_needed)
 
     def update(self, pitch: float, pitch_rate: float, in_flight: bool,
-               apex_event: bool) -> float:
-        """Advance one control step; return the increase of ``progress`` (rad)."""
-        self.landing_event = False
-        if abs(pitch_rate) > self.peak_pitch_rate:
-            self.peak_pitch_rate = abs(pitch_rate)
-        if in_flight and not self.in_flight:  # lift-off
-            self.takeoff_pitch = pitch
-        gained = 0.0
-        if in_flight:
-            self.flight_rotation = pitch - self.takeoff_pitch
-            if self.flight_rotation > self.max_rotation:
-                before = self.progress
-                self.max_rotation = self.flight_rotation
-                gained = self.progress - before
-        elif self.in_flight and self.landing_state == PENDING \
-                and self.flight_rotation >= self.min_rotation:  # touchdown after a flip
-            self.landing_event = True
-            self.landing_error = upright_error(pitch)
-            self.landing_state = (UPRIGHT if abs(self.landing_error) <= self.landing_tolerance
-                                  else OFF)
-        if apex_event and self.landing_state == UPRIGHT:
-            self.hops_after_landing += 1
+               apex_event: bool, ops=SCALAR) -> float:
+        """Advance one control step; return the increase of ``progress`` (rad). (A vector
+        env's tracker holds arrays and advances them with ``ops=hopper_envs.ops.ARRAY``.)"""
+        rate = abs(pitch_rate)
+        self.peak_pitch_rate = ops.where(rate > self.peak_pitch_rate, rate,
+                                         self.peak_pitch_rate)
+        self.takeoff_pitch = ops.where(in_flight & ops.not_(self.in_flight), pitch,
+                                       self.takeoff_pitch)  # lift-off
+        self.flight_rotation = ops.where(in_flight, pitch - self.takeoff_pitch,
+                                         self.flight_rotation)
+        improved = in_flight & (self.flight_rotation > self.max_rotation)
+        before = ops.minimum(self.max_rotation, TWO_PI)
+        self.max_rotation = ops.where(improved, self.flight_rotation, self.max_rotation)
+        gained = ops.where(improved, ops.minimum(self.max_rotation, TWO_PI) - before, 0.0)
+        # touchdown after a flip
+        landing = (ops.not_(in_flight) & self.in_flight & (self.landing_state == PENDING)
+                   & (self.flight_rotation >= self.min_rotation))
+        error = upright_error(pitch, ops)
+        self.landing_event = landing
+        self.landing_error = ops.where(landing, error, self.landing_error)
+        self.landing_state = ops.where(
+            landing, ops.where(abs(error) <= self.landing_tolerance, UPRIGHT, OFF),
+            self.landing_state)
+        self.hops_after_landing = self.hops_after_landing + (
+            apex_event & (self.landing_state == UPRIGHT))
         self.in_flight = in_flight
         return gained

@@ -14,6 +14,7 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonneg
                                    check_positive)
 from hopper_envs.envs.flip_tracker import UPRIGHT, FlipTracker, upright_error
 from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
+from hopper_envs.envs.vector import BatchedVectorEnv
 
 _OBSERVATION = ObservationLayout(
     ("torso_height", "m"), ("forward_velocity", "m/s"), ("torso_z_velocity", "m/s"),
@@ -224,6 +225,11 @@ class FrontFlipEnv(TailedHopperEnv):
         self._flip = dataclasses.replace(state["flip"])
         self._gained, self._fallen = state["gained"], state["fallen"]
 
+    def _batch_state(self) -> dict[str, Any]:
+        return {**super()._batch_state(), "_planar": self._planar, "_flip": self._flip,
+                "_gained": self._gained, "_fallen": self._fallen,
+                "_upright_error": self._upright_error}
+
     def _update_task(self) -> None:
         super()._update_task()
         self._update_flip()
@@ -232,14 +238,14 @@ class FrontFlipEnv(TailedHopperEnv):
         planar = self._planar = self.physics.planar_state()
         if not start:
             self._gained = self._flip.update(planar.body_pitch, planar.body_pitch_rate,
-                                             not self._hop.foot_contact,
-                                             self._hops.apex_event)
-        self._upright_error = upright_error(planar.body_pitch)
+                                             self._ops.not_(self._hop.foot_contact),
+                                             self._hops.apex_event, self._ops)
+        self._upright_error = upright_error(planar.body_pitch, self._ops)
         self._fallen = self._check_fallen()
 
     # -- observation, reward, termination ------------------------------------------------
     def _get_obs(self) -> np.ndarray:
-        s, planar, p, flip = self._hop, self._planar, self.physics, self._flip
+        s, planar, p, flip, ops = self._hop, self._planar, self.physics, self._flip, self._ops
         return _OBSERVATION.build(
             torso_height=s.torso_height, forward_velocity=planar.torso_x_velocity,
             torso_z_velocity=s.torso_z_velocity, body_pitch=planar.body_pitch,
@@ -248,10 +254,10 @@ class FrontFlipEnv(TailedHopperEnv):
             leg_deflection=s.leg_deflection, leg_rate=s.leg_rate, tail_angle=s.tail_angle,
             tail_rate=s.tail_rate, tail_retraction=p.tail_retraction(),
             tail_retraction_rate=p.tail_retraction_rate(),
-            foot_contact=1.0 if s.foot_contact else 0.0, flip_angle=flip.flight_rotation,
+            foot_contact=ops.where(s.foot_contact, 1.0, 0.0), flip_angle=flip.flight_rotation,
             apex_estimate=self._apex,
-            landed_upright=1.0 if flip.landing_state == UPRIGHT else 0.0,
-            hops_after_landing=float(min(flip.hops_after_landing, flip.hops_needed)))
+            landed_upright=ops.where(flip.landing_state == UPRIGHT, 1.0, 0.0),
+            hops_after_landing=ops.minimum(flip.hops_after_landing, flip.hops_needed) * 1.0)
 
     def is_fallen(self) -> bool:
         """Torso on the floor or too low, or a stance more than ``fall_pitch`` from upright
@@ -259,22 +265,22 @@ class FrontFlipEnv(TailedHopperEnv):
         return self._fallen
 
     def _check_fallen(self) -> bool:
-        return ((self._hop.foot_contact and abs(self._upright_error) > self._fall_pitch)
-                or self._hop.torso_height < -self._fall_height
-                or self.physics.torso_touches_ground())
+        return ((self._hop.foot_contact & (abs(self._upright_error) > self._fall_pitch))
+                | (self._hop.torso_height < -self._fall_height)
+                | self.physics.torso_touches_ground())
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        healthy = healthy and not self._fallen
-        w, flip = self._weights, self._flip
-        landing = (rewards.gaussian_tracking(flip.landing_error, self._landing_tolerance)
-                   if flip.landing_event else 0.0)
-        hop = (1.0 if self._hops.apex_event and flip.landing_state == UPRIGHT
-               and flip.hops_after_landing <= flip.hops_needed else 0.0)
+        ops, w, flip = self._ops, self._weights, self._flip
+        healthy = healthy & ops.not_(self._fallen)
+        landing = ops.where(flip.landing_event, rewards.gaussian_tracking(
+            flip.landing_error, self._landing_tolerance, ops), 0.0)
+        hop = ops.where(self._hops.apex_event & (flip.landing_state == UPRIGHT)
+                        & (flip.hops_after_landing <= flip.hops_needed), 1.0, 0.0)
         return {
             "rotation": w["rotation"] * self._gained,
             "landing": w["landing"] * landing,
             "hops": w["hops"] * hop,
-            "alive": w["alive"] * rewards.reward_alive(healthy),
+            "alive": w["alive"] * rewards.reward_alive(healthy, ops),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
         }
 
@@ -287,7 +293,7 @@ class FrontFlipEnv(TailedHopperEnv):
             "phase": hops.phase,
             "hop_count": hops.hop_count,
             "apex_event": hops.apex_event,
-            "last_apex_height": hops.last_apex if hops.hop_count else 0.0,
+            "last_apex_height": self._ops.where(hops.hop_count > 0, hops.last_apex, 0.0),
             "body_pitch": planar.body_pitch,
             "body_pitch_rate": planar.body_pitch_rate,
             "upright_error": self._upright_error,
@@ -304,6 +310,15 @@ class FrontFlipEnv(TailedHopperEnv):
             "x_position": self.physics.torso_x(),
             "time": self.data.time,
         }
+
+
+class FrontFlipVectorEnv(BatchedVectorEnv):
+    """``gym.make_vec("hopper_envs/FrontFlip-v0", num_envs=N)``: N ``FrontFlipEnv``
+    simulations in one ``mujoco.batch`` (``hopper_envs.envs.vector``); the keyword
+    arguments are the single env's, plus ``max_episode_steps`` and ``nthread``."""
+
+    def __init__(self, num_envs: int = 1, **kwargs):
+        super().__init__(FrontFlipEnv, num_envs, **kwargs)
 
 
 # -- episode metrics -----------------------------------------------------------------------

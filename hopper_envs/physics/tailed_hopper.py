@@ -337,8 +337,11 @@ class BatchTailedHopperPhysics(TailedHopperPhysics):
                            v[:, self._v_rooty].copy(), q[:, self._q_hip].copy(),
                            v[:, self._v_hip].copy())
 
-    def torso_x(self) -> np.ndarray:
-        return self._column(self._qpos_rows, self._q_rootx)
+    def _q(self, adr: int) -> np.ndarray:  # the single-joint readers, per simulation
+        return self._column(self._qpos_rows, adr)
+
+    def _v(self, adr: int) -> np.ndarray:
+        return self._column(self._qvel_rows, adr)
 
     def torso_touches_ground(self) -> np.ndarray:
         return self._sensor_rows[:, self._torso_floor] > 0.0
