@@ -234,7 +234,7 @@ class TailedHopperPhysics:
         return _tuple_new(HopState, (
             float(q[self._q_rootz]), float(v[self._v_rootz]), float(q[self._q_leg]),
             float(v[self._v_leg]), float(q[self._q_tail]), float(v[self._v_tail]),
-            self._sensordata[self._touch] > 0.0))
+            float(self._sensordata[self._touch]) > 0.0))
 
     def planar_state(self) -> PlanarState:
         """Torso x velocity, body pitch and pitch rate, hip angle and rate in one read
