@@ -5,7 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 import baselines
-from hopper_envs.wrappers import ResidualWrapper
+from hopper_envs.wrappers import ResidualVectorWrapper, ResidualWrapper
 
 
 class BaselineResidual(ResidualWrapper):
@@ -34,3 +34,13 @@ class BaselineResidual(ResidualWrapper):
         except ValueError as error:
             raise ValueError(f"env={env!r}: {error}") from None
         super().__init__(env, controller, scale)
+
+
+def make_residual_vector(env_id: str, num_envs: int, scale: float,
+                         **kwargs) -> ResidualVectorWrapper:
+    """``gym.make_vec(env_id, num_envs, looped=True)`` with the residual on the env's
+    baseline, one controller per sub-env: ``num_envs`` ``BaselineResidual`` envs, bit for
+    bit, in one ``mujoco.batch``."""
+    venv = gym.make_vec(env_id, num_envs=num_envs, looped=True, **kwargs)
+    controllers = [baselines.make_baseline(env_id, env) for env in venv.unwrapped.envs]
+    return ResidualVectorWrapper(venv, controllers, scale)

@@ -182,6 +182,7 @@ TASKS: dict[str, TaskSpec] = {spec.env_id: spec for spec in (
     TaskSpec(
         env_id="hopper_envs/TailReorient3D-v0",
         entry_point="hopper_envs.envs.tail_reorient:TailReorient3DEnv",
+        vector_entry_point="hopper_envs.envs.tail_reorient:TailReorient3DVectorEnv",
         max_episode_steps=50,
         baseline="baselines.tail3d:Tail3DController",
         metrics="hopper_envs.envs.tail_reorient:episode_metrics",
@@ -197,6 +198,7 @@ TASKS: dict[str, TaskSpec] = {spec.env_id: spec for spec in (
     TaskSpec(
         env_id="hopper_envs/BipedWalkHZD-v0",
         entry_point="hopper_envs.envs.biped_walk:BipedWalkHZDEnv",
+        vector_entry_point="hopper_envs.envs.biped_walk:BipedWalkHZDVectorEnv",
         headline=("speed_error_rel", "lower"),
         gif=dict(duration=2.8, start=4.0, **_BIPED_CAMERA),
         unshipped="the biped's learned policies are trained and shipped for "
@@ -206,6 +208,7 @@ TASKS: dict[str, TaskSpec] = {spec.env_id: spec for spec in (
     TaskSpec(
         env_id="hopper_envs/BipedWalkHZDPerturbed-v0",
         entry_point="hopper_envs.envs.biped_walk:BipedWalkHZDPerturbedEnv",
+        vector_entry_point="hopper_envs.envs.biped_walk:BipedWalkHZDPerturbedVectorEnv",
         headline=("success_rate", "higher"),
         gif=dict(duration=3.0, trigger=("push_count", 0.5), lead=1.0, **_BIPED_CAMERA),
         **_BIPED,

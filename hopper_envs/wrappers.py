@@ -8,6 +8,20 @@ import gymnasium as gym
 import numpy as np
 
 
+def residual_action(baseline: np.ndarray, learned: np.ndarray, scale: float) -> np.ndarray:
+    """``clip(baseline + scale * learned, -1, 1)`` with ``learned`` float32 (one env's
+    action): the residual of ``ResidualWrapper`` and ``ResidualVectorWrapper``."""
+    return np.clip(baseline + np.float32(scale) * learned, -1.0, 1.0)
+
+
+def check_scale(scale) -> float:
+    """A residual scale: a finite number >= 0 (``ValueError`` naming it)."""
+    if isinstance(scale, bool) or not isinstance(scale, (int, float, np.floating)) \
+            or not math.isfinite(scale) or scale < 0:
+        raise ValueError(f"scale must be a finite number >= 0, got {scale!r}")
+    return float(scale)
+
+
 class ResidualWrapper(gym.Wrapper):
     """``action = clip(baseline(env) + scale * learned, -1, 1)``.
 
@@ -24,11 +38,8 @@ class ResidualWrapper(gym.Wrapper):
 
     def __init__(self, env: gym.Env, controller, scale: float = 0.3):
         super().__init__(env)
-        if isinstance(scale, bool) or not isinstance(scale, (int, float, np.floating)) \
-                or not math.isfinite(scale) or scale < 0:
-            raise ValueError(f"scale must be a finite number >= 0, got {scale!r}")
         self.controller = controller
-        self.scale = float(scale)
+        self.scale = check_scale(scale)
 
     def reset(self, **kwargs):
         observation, info = self.env.reset(**kwargs)
@@ -43,8 +54,62 @@ class ResidualWrapper(gym.Wrapper):
         if not np.isfinite(learned).all():
             raise ValueError(f"action must be finite, got {learned.tolist()}")
         baseline = self.controller.act(self.env.unwrapped)
-        total = np.clip(baseline + np.float32(self.scale) * learned, -1.0, 1.0)
+        total = residual_action(baseline, learned, self.scale)
         observation, reward, terminated, truncated, info = self.env.step(total)
         info["action_baseline"] = baseline
         info["action_total"] = total
+        return observation, reward, terminated, truncated, info
+
+
+class ResidualVectorWrapper(gym.vector.VectorWrapper):
+    """``ResidualWrapper`` for a looped native vector env (``hopper_envs.envs.vector``,
+    ``looped=True``): sub-env ``i``'s controller acts on that sub-env's own single env
+    (``venv.envs[i]``), which a looped vector env keeps current. Each sub-env gets what
+    ``ResidualWrapper`` would give it, bit for bit; a sub-env that resets in this step
+    (``NEXT_STEP`` autoreset) ignores its action, and its controller restarts.
+
+    Args:
+        venv: the looped vector env.
+        controllers: one baseline controller per sub-env, bound to ``venv.envs[i]``.
+        scale: residual scale, >= 0, in units of the normalised action.
+    """
+
+    def __init__(self, venv, controllers, scale: float = 0.3):
+        super().__init__(venv)
+        if not getattr(venv.unwrapped, "looped", False):
+            raise ValueError("venv must be a looped native vector env "
+                             "(gym.make_vec(..., looped=True)): the baselines act on its "
+                             "sub-envs' single envs")
+        if len(controllers) != venv.num_envs:
+            raise ValueError(f"controllers: {len(controllers)} for {venv.num_envs} sub-envs")
+        self.controllers = list(controllers)
+        self.scale = check_scale(scale)
+
+    def reset(self, *, seed=None, options=None):
+        observation, info = self.env.reset(seed=seed, options=options)
+        mask = None if options is None else options.get("reset_mask")
+        for i, controller in enumerate(self.controllers):
+            if mask is None or mask[i]:
+                controller.reset()
+        return observation, info
+
+    def step(self, actions):
+        learned = np.asarray(actions, dtype=np.float32)
+        if learned.shape != self.action_space.shape:
+            raise ValueError(f"actions have shape {learned.shape}, "
+                             f"expected {self.action_space.shape}")
+        if not np.isfinite(learned).all():
+            raise ValueError("actions must be finite")
+        inner = self.env.unwrapped
+        resetting = inner.autoresetting.copy()
+        baseline = np.zeros(learned.shape, dtype=np.float32)
+        total = np.zeros(learned.shape, dtype=np.float32)
+        for i, controller in enumerate(self.controllers):
+            if not resetting[i]:
+                baseline[i] = controller.act(inner.envs[i])
+                total[i] = residual_action(baseline[i], learned[i], self.scale)
+        observation, reward, terminated, truncated, info = self.env.step(total)
+        for i in np.flatnonzero(resetting):
+            self.controllers[i].reset()
+        info["action_baseline"], info["action_total"] = baseline, total
         return observation, reward, terminated, truncated, info

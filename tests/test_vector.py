@@ -20,7 +20,11 @@ VARIANTS = {"hopper_envs/ForwardHop-v0": dict(
 
 
 def _same(a, b) -> bool:
-    return a == b or (a != a and b != b)  # nan == nan
+    """Equal values (numbers, strings, None or arrays), nan equal to nan."""
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype.kind in "fc" and b.dtype.kind in "fc":
+        return np.array_equal(a, b, equal_nan=True)
+    return np.array_equal(a, b)
 
 
 def _compare(env_id: str, kwargs: dict, n: int, steps: int, seed: int,
@@ -161,8 +165,9 @@ def test_constructor_and_reset_arguments_are_checked():
     venv.close()
 
 
-def test_a_diverged_sub_env_reports_physics_error_and_ends_alone():
-    venv = gym.make_vec(NATIVE[0], num_envs=3)
+@pytest.mark.parametrize("looped", [False, True])
+def test_a_diverged_sub_env_reports_physics_error_and_ends_alone(looped):
+    venv = gym.make_vec(NATIVE[0], num_envs=3, looped=looped)
     venv.reset(seed=0)
     actions = np.zeros(venv.action_space.shape, dtype=np.float32)
     obs0, *_ = venv.step(actions)
@@ -216,15 +221,54 @@ def test_sb3_adapter_resets_in_the_same_step_with_the_terminal_observation():
     venv.close()
 
 
-@pytest.mark.parametrize("extra, match", [
-    (["--residual", "--vec", "native"], "residual"),
-    (["--vec", "native", "--env", "hopper_envs/TailReorient3D-v0"], "no native vector env"),
-])
-def test_train_refuses_a_native_vec_it_cannot_run_and_writes_nothing(tmp_path, extra, match):
+@pytest.mark.parametrize("residual", [False, True])
+def test_training_on_native_and_dummy_gives_the_same_policy(tmp_path, residual):
+    # the same seeds give the same episodes on either vector env, so PPO learns the same
+    # weights, bit for bit (one thread: torch's own reductions are then deterministic)
     pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+
     from train.train import main
 
-    argv = ["--env", NATIVE[0], "--algo", "ppo", "--log-dir", str(tmp_path), *extra]
-    with pytest.raises(SystemExit, match=match):
-        main(argv)
-    assert not any(tmp_path.iterdir())
+    weights = []
+    for vec in ("native", "dummy"):
+        argv = ["--env", NATIVE[1], "--algo", "ppo", "--log-dir", str(tmp_path),
+                "--run-name", f"{vec}{residual}", "--timesteps", "256", "--n-envs", "2",
+                "--vec", vec, "--eval-freq", "100000", "--no-progress-bar"]
+        run = main(argv + (["--residual"] if residual else []))
+        policy = PPO.load(run / "final" / "model.zip", device="cpu").policy
+        weights.append([p.detach().numpy().copy() for p in policy.parameters()])
+    assert all(np.array_equal(a, b) for a, b in zip(*weights))
+
+
+def test_residual_vector_env_is_n_residual_envs_bit_for_bit():
+    from baselines.residual import BaselineResidual, make_residual_vector
+
+    for env_id in (NATIVE[1], "hopper_envs/TailReorient3D-v0"):
+        n = 2
+        venv = make_residual_vector(env_id, n, 0.3, max_episode_steps=120)
+        envs = [BaselineResidual(gym.make(env_id, max_episode_steps=120), 0.3)
+                for _ in range(n)]
+        obs, _ = venv.reset(seed=5)
+        assert np.array_equal(obs, np.array([e.reset(seed=5 + i)[0]
+                                             for i, e in enumerate(envs)]))
+        rng = np.random.default_rng(1)
+        autoreset, ends = [False] * n, 0
+        for t in range(400):
+            a = rng.uniform(-1, 1, venv.action_space.shape).astype(np.float32)
+            obs, reward, terminated, truncated, info = venv.step(a)
+            for i, env in enumerate(envs):
+                if autoreset[i]:
+                    o, r, autoreset[i] = env.reset()[0], 0.0, False
+                else:
+                    o, r, te, tr, single = env.step(a[i])
+                    autoreset[i] = te or tr
+                    ends += autoreset[i]
+                    assert np.array_equal(single["action_total"], info["action_total"][i])
+                assert np.array_equal(o, obs[i]) and r == reward[i], (env_id, t, i)
+        assert ends >= n * 3
+        venv.close()
+    with pytest.raises(ValueError, match="looped"):
+        from hopper_envs.wrappers import ResidualVectorWrapper
+
+        ResidualVectorWrapper(gym.make_vec(NATIVE[0], num_envs=1), [None], 0.3)

@@ -86,9 +86,9 @@ def parse_args(argv=None) -> Args:
     p.add_argument("--verbose", type=int, default=0)
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     p.add_argument("--vec", choices=list(VEC_KINDS), default=None,
-                   help="vector env: native (gym.make_vec on mujoco.batch; the default "
-                        "where the task has one and the run is not residual), dummy or "
-                        "subproc (SB3's, of single envs)")
+                   help="vector env: native (gym.make_vec on mujoco.batch, the default), "
+                        "dummy or subproc (SB3's, of single envs); all give the same "
+                        "episodes")
     ns = p.parse_args(argv)
     args = Args(**vars(ns))
     for name in ("timesteps", "n_envs", "checkpoint_freq", "eval_freq", "eval_episodes",
@@ -183,9 +183,6 @@ def main(argv=None) -> Path:
         vec = args.vec or default_vec(args.env, args.residual)
     except ValueError as error:
         raise SystemExit(f"python -m train: error: --env: {error}") from None
-    if vec == "native" and args.residual:
-        raise SystemExit("python -m train: error: --vec native: a residual run's baseline "
-                         "runs on single envs; use --vec dummy or subproc")
     if vec == "native" and not has_native(args.env):
         raise SystemExit(f"python -m train: error: --vec native: {args.env} has no native "
                          "vector env; use --vec dummy or subproc")
@@ -232,7 +229,8 @@ def main(argv=None) -> Path:
     normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
         else None
     try:
-        venv = make_venv(vec, args.env, config["n_envs"], args.seed, env_fn, env_kwargs)
+        venv = make_venv(vec, args.env, config["n_envs"], args.seed, env_fn, env_kwargs,
+                         args.residual, scale)
     except ValueError as error:
         raise SystemExit(f"python -m train: error: --vec {vec}: {error}") from None
     eval_venv = make_vec_env(eval_env_fn, n_envs=1, seed=EVAL_SEED, vec_env_cls=DummyVecEnv)

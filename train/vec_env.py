@@ -115,19 +115,20 @@ def has_native(env_id: str) -> bool:
 
 
 def default_vec(env_id: str, residual: bool) -> str:
-    """``native`` where the task has a native vector env (and the run is not residual:
-    the residual's baseline runs on single envs), else ``dummy``."""
-    return "native" if has_native(env_id) and not residual else "dummy"
+    """``native`` where the task has a native vector env, else ``dummy``."""
+    return "native" if has_native(env_id) else "dummy"
 
 
 def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
-              env_kwargs: dict | None = None) -> VecEnv:
+              env_kwargs: dict | None = None, residual: bool = False,
+              residual_scale: float = 0.0) -> VecEnv:
     """The SB3 vector env of ``python -m train --vec kind``, seeded with ``seed`` (sub-env
     ``i`` gets ``seed + i`` in every kind) and monitored (``info["episode"]``).
 
-    ``native``: ``gym.make_vec`` (``NativeVecEnv``, needs the task's native vector env),
-    with the ``reward_<term>`` info keys; ``dummy`` and ``subproc``: SB3's ``make_vec_env``
-    of ``env_fn`` with ``DummyVecEnv`` or ``SubprocVecEnv``.
+    ``native``: ``gym.make_vec`` (``NativeVecEnv``, needs the task's native vector env; a
+    residual run's is looped, with one baseline per sub-env), with the ``reward_<term>``
+    info keys; ``dummy`` and ``subproc``: SB3's ``make_vec_env`` of ``env_fn`` with
+    ``DummyVecEnv`` or ``SubprocVecEnv``. Every kind gives the same episodes.
     """
     if kind not in VEC_KINDS:
         raise ValueError(f"vec={kind!r}: unknown; known: {list(VEC_KINDS)}")
@@ -137,7 +138,12 @@ def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
     if not has_native(env_id):
         raise ValueError(f"vec='native': {env_id} has no native vector env "
                          "(use --vec dummy)")
-    vector = gym.make_vec(env_id, num_envs=n_envs, **(env_kwargs or {}))
-    venv = NativeVecEnv(vector, [f"reward_{n}" for n in vector.reward_term_names])
+    if residual:
+        from baselines.residual import make_residual_vector
+
+        vector = make_residual_vector(env_id, n_envs, residual_scale, **(env_kwargs or {}))
+    else:
+        vector = gym.make_vec(env_id, num_envs=n_envs, **(env_kwargs or {}))
+    venv = NativeVecEnv(vector, [f"reward_{n}" for n in vector.unwrapped.reward_term_names])
     venv.seed(seed)
     return venv

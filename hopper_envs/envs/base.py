@@ -204,15 +204,26 @@ class HopperEnvBase(MujocoEnv):
 
     # -- step ----------------------------------------------------------------------------
     def step(self, action):
+        clipped, t0, n_bad = self._begin_step(action)
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        return self._end_step(clipped, t0, n_bad)
+
+    def _begin_step(self, action) -> tuple[tuple[float, ...], float, int]:
+        """Check the action and write the controls; return the clipped action, the clock
+        and the bad-state warning count before the physics (a looped vector env steps the
+        physics in its batch between ``_begin_step`` and ``_end_step``)."""
         clipped = self._validate_action(action)
         ctrl = self._ctrl
         for i, a in enumerate(clipped):
             ctrl[i] = self._ctrl_center_list[i] + self._ctrl_half_list[i] * a
         self._last_action = clipped
-        # inlined _simulate (hot path): a step that did not advance the clock diverged
         t0 = self.data.time
-        n_bad = self._bad_state_warnings() if t0 < self._min_advance else 0
-        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        return clipped, t0, self._bad_state_warnings() if t0 < self._min_advance else 0
+
+    def _end_step(self, clipped: tuple[float, ...], t0: float, n_bad: int):
+        """Everything of ``step`` after the physics: faults, task update, observation,
+        reward terms, termination and info."""
+        # a step that did not advance the clock diverged
         error = None if self.data.time >= t0 + self._min_advance else self._divergence()
         if error is None and t0 < self._min_advance and self._bad_state_warnings() != n_bad:
             error = self._divergence()  # diverged in the first physics step after t = 0
@@ -294,6 +305,11 @@ class HopperEnvBase(MujocoEnv):
 
     def _randomize_dynamics(self) -> None:
         """Draw the episode's model parameters (tasks with domain randomisation)."""
+
+    def _batch_view(self, bound: dict[str, np.ndarray], model: mujoco.MjModel):
+        """A copy of this env that runs its task methods on a batch's arrays (see
+        ``hopper_envs.envs.vector``); a task without one gets the looped vector env."""
+        raise NotImplementedError
 
     def _randomizes_model(self) -> bool:
         """Whether resets change this env's model (domain randomisation is on)."""

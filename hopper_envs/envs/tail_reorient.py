@@ -15,6 +15,7 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayou
                                    check_command_value, check_nonnegative, check_positive,
                                    check_reset_options)
 from hopper_envs.physics.tail3d import TAIL_JOINTS, Tail3DPhysics
+from hopper_envs.envs.vector import BatchedVectorEnv
 
 _DEFAULT_XML = "tail3d/scene.xml"
 _JOINT_LIMIT_MARGIN = 0.1  # fraction of a tail joint's half-range where the limit cost starts
@@ -314,13 +315,13 @@ class TailReorient3DEnv(HopperEnvBase):
         p.set_linear_velocity(np.array([0.0, 0.0, rise]))
 
     # -- actions -------------------------------------------------------------------------
-    def step(self, action):
+    def _begin_step(self, action):
         if not self._motor_actions:
-            return super().step(action)
+            return super()._begin_step(action)
         clipped = self._validate_action(action)
         pitch, yaw = self._tail_from_motor_action(clipped)
         half = self.physics.tail_range[_HINGES, 1]
-        return super().step(np.array([pitch / half[0], yaw / half[1], clipped[2]]))
+        return super()._begin_step(np.array([pitch / half[0], yaw / half[1], clipped[2]]))
 
     def _tail_from_motor_action(self, action) -> tuple[float, float]:
         half = self.physics.tail_range[_HINGES, 1]
@@ -436,6 +437,16 @@ class TailReorient3DEnv(HopperEnvBase):
             "flight_over": self._steps >= self.flight_steps,
             "time": self.data.time,
         }
+
+
+class TailReorient3DVectorEnv(BatchedVectorEnv):
+    """``gym.make_vec("hopper_envs/TailReorient3D-v0", num_envs=N)``: N ``TailReorient3DEnv`` simulations in one
+    ``mujoco.batch``, looped (``hopper_envs.envs.vector``: the physics is batched, each
+    sub-env's task logic is its own single env's); the keyword arguments are the single
+    env's, plus ``max_episode_steps`` and ``nthread``."""
+
+    def __init__(self, num_envs: int = 1, **kwargs):
+        super().__init__(TailReorient3DEnv, num_envs, **kwargs)
 
 
 # -- episode metrics -----------------------------------------------------------------------

@@ -39,11 +39,14 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from hopper_envs.envs.base import HopperEnvBase
 from hopper_envs.ops import ARRAY
 
 #: the MjData state fields a sub-env's reset copies into the batch
 _STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied",
                  "xfrc_applied")
+#: the inputs a looped sub-env's single env sets before the physics (controls, pushes)
+_INPUT_FIELDS = ("ctrl", "qfrc_applied", "xfrc_applied")
 _BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
 
@@ -65,7 +68,7 @@ class BatchedVectorEnv(VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, env_class: type, num_envs: int, max_episode_steps: int | None = None,
-                 nthread: int | None = None, **kwargs):
+                 nthread: int | None = None, looped: bool | None = None, **kwargs):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
@@ -100,18 +103,34 @@ class BatchedVectorEnv(VectorEnv):
         self.reward_term_names = first.reward_term_names
         self._per_env_models = first._randomizes_model()
 
-        self.batch = mujoco.batch.Batch(first.model, self.num_envs, nthread=int(nthread))
+        has_view = type(first)._batch_view is not HopperEnvBase._batch_view
+        #: looped: each sub-env's single env runs its own task logic on a copy of its
+        #: simulation (a persistent batch's MjData); else the task logic runs on arrays
+        self.looped = (not has_view) if looped is None else bool(looped)
+        if not (self.looped or has_view):
+            raise ValueError(f"looped=False: {env_class.__name__} has no batch view")
+        self.batch = mujoco.batch.Batch(first.model, self.num_envs, nthread=int(nthread),
+                                        persistent=self.looped)
         self._bound = {name: self.batch.bind(name) for name in (*_STATE_FIELDS, "sensordata")}
         self._time = self._bound["time"]
         self._nu = first.model.nu
         self._ctrl_center, self._ctrl_half = first._ctrl_center, first._ctrl_half
         self._min_advance = first._min_advance
-        self._view = first._batch_view(self._bound, self.batch.model)
-        self._view._set_batch_state(stack([e._batch_state() for e in self.envs]))
+        if self.looped:
+            self._view = None
+            self._infos: list[dict] = [{} for _ in self.envs]  # each sub-env's latest
+        else:
+            self._view = first._batch_view(self._bound, self.batch.model)
+            self._view._set_batch_state(stack([e._batch_state() for e in self.envs]))
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float64)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._started = False
+
+    @property
+    def autoresetting(self) -> np.ndarray:
+        """Which sub-envs the next ``step`` resets (their episode ended), ``(num_envs,)``."""
+        return self._autoreset.copy()
 
     # -- reset ---------------------------------------------------------------------------
     def reset(self, *, seed: int | list[int | None] | None = None,
@@ -139,10 +158,14 @@ class BatchedVectorEnv(VectorEnv):
                 raise ValueError(f"seed: {len(seeds)} seeds for {self.num_envs} sub-envs")
         for i in ids:  # validate before touching any state
             self.envs[i]._command_from_options(options)
-        self._reset_ids(ids, seeds, options or None)
+        first = self._reset_ids(ids, seeds, options or None)
         self._elapsed[ids] = 0
         self._autoreset[ids] = False
         self._started = True
+        if self.looped:
+            for i, (obs, info) in first.items():
+                self._obs[i], self._infos[i] = obs, info
+            return self._obs.copy(), self._stack_infos(self._infos)
         view = self._view
         self._obs = _obs_rows(view._get_obs(), self.num_envs)
         info = self._info(view._task_info(), dict.fromkeys(
@@ -150,27 +173,35 @@ class BatchedVectorEnv(VectorEnv):
             np.full(self.num_envs, None, dtype=object))
         return self._obs.copy(), info
 
-    def _reset_ids(self, ids, seeds, options) -> None:
-        """Reset the sub-envs ``ids`` through their single envs and copy them in."""
+    def _reset_ids(self, ids, seeds, options) -> dict[int, tuple]:
+        """Reset the sub-envs ``ids`` through their single envs and copy them in; return
+        their first ``(observation, info)`` by sub-env."""
+        first: dict[int, tuple] = {}
         if len(ids) == 0:
-            return
-        state = self._view._batch_state()
+            return first
+        state = None if self.looped else self._view._batch_state()
         for i in ids:
+            i = int(i)
             env = self.envs[i]
-            env.reset(seed=seeds[i], options=options)
+            first[i] = env.reset(seed=seeds[i], options=options)
             for name in _STATE_FIELDS:
                 self._bound[name][i] = getattr(env.data, name)
-            state = with_row(state, int(i), env._batch_state())
-        self._view._set_batch_state(state)
+            if state is not None:
+                state = with_row(state, i, env._batch_state())
+        if state is not None:
+            self._view._set_batch_state(state)
         if self._per_env_models:
             self.batch.set_models([e.model for e in self.envs])
         self.batch.forward(ids)  # derived fields and sensors, as the single env's mj_forward
+        return first
 
     # -- step ----------------------------------------------------------------------------
     def step(self, actions):
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        clipped = self._validate(actions)
+        array, clipped = self._validate(actions)
+        if self.looped:
+            return self._step_looped(array)
         resetting = self._autoreset
         stepping = ~resetting
         any_reset = bool(resetting.any())
@@ -231,7 +262,61 @@ class BatchedVectorEnv(VectorEnv):
         if not np.isfinite(array).all():
             bad = sorted(set(np.flatnonzero(~np.isfinite(array).all(axis=1)).tolist()))
             raise ValueError(f"actions must be finite; sub-envs {bad} are not")
-        return np.clip(array, -1.0, 1.0)
+        return array, np.clip(array, -1.0, 1.0)
+
+    def _step_looped(self, actions: np.ndarray):
+        """One step with each sub-env's task logic run by its own single env: the single
+        env's ``_begin_step`` (its controls), one batch call, then a copy of the simulation
+        back into the single env and its ``_end_step``."""
+        n, bound = self.num_envs, self._bound
+        resetting = self._autoreset
+        stepping = np.flatnonzero(~resetting)
+        begun = {}
+        for i in stepping:
+            env = self.envs[i]
+            begun[i] = env._begin_step(actions[i])
+            for name in _INPUT_FIELDS:
+                bound[name][i] = getattr(env.data, name)
+        failed: dict[int, str] = {}
+        if len(stepping):
+            try:
+                self.batch.step(stepping if len(stepping) < n else None,
+                                nstep=self.frame_skip)
+            except mujoco.batch.SimulationError as exc:
+                failed = {int(i): f"MuJoCo error: {self.batch.error(int(i))}" for i in exc.ids}
+        obs = self._obs.copy()
+        reward = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        for i in stepping:
+            env = self.envs[i]
+            self.batch.get_data(int(i), env.data)
+            obs[i], reward[i], terminated[i], _, self._infos[i] = env._end_step(*begun[i])
+            if i in failed:
+                terminated[i] = True
+                self._infos[i] = {**self._infos[i], "physics_error": failed[i]}
+        self._elapsed += 1
+        truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps
+                     else np.zeros(n, dtype=bool))
+        if resetting.any():
+            for i, (first, info) in self._reset_ids(np.flatnonzero(resetting),
+                                                    [None] * n, None).items():
+                obs[i], self._infos[i] = first, info
+            self._elapsed[resetting] = 0
+            truncated &= ~resetting
+        self._obs = obs
+        self._autoreset = terminated | truncated
+        return obs.copy(), reward, terminated, truncated, self._stack_infos(self._infos)
+
+    def _stack_infos(self, infos: list[dict]) -> dict[str, Any]:
+        """The sub-envs' info dicts as one dict of arrays, each with its ``_key`` mask."""
+        out: dict[str, Any] = {}
+        mask = np.ones(self.num_envs, dtype=bool)
+        for key in infos[0]:
+            values = [info[key] for info in infos]
+            out[key] = (np.array(values, dtype=object) if key == "physics_error"
+                        else np.array(values))
+            out[f"_{key}"] = mask
+        return out
 
     def _bad_state_warnings(self) -> np.ndarray:
         return self.batch.warning[:, _BAD_STATE, 1].sum(axis=1)
