@@ -81,6 +81,55 @@ def run_episode(env, policy, env_id: str, seed: int, options: dict,
     return episode
 
 
+def run_episodes(venv, policy, env_id: str, seeds: list[int],
+                 options: list[dict]) -> list[Episode]:
+    """``run_episode`` for ``len(seeds)`` episodes at once, one per sub-env of the native
+    vector env ``venv`` (``policy.make_vector_env(len(seeds))``), with batched actions
+    (``policy.act_batch``): episode ``i`` is the one ``run_episode(env, policy, env_id,
+    seeds[i], options[i])`` gives, to the last bit (``tests/test_vector.py``)."""
+    spec = task(env_id)
+    metric_fn, keys = spec.episode_metrics, spec.metric_info_keys
+    n = len(seeds)
+    if venv.num_envs != n or len(options) != n:
+        raise ValueError(f"{n} seeds and {len(options)} options for {venv.num_envs} sub-envs")
+    episodes = [Episode(seed=s, options=o) for s, o in zip(seeds, options)]
+    observations = np.zeros(venv.observation_space.shape)
+    for i in range(n):  # each sub-env with its own seed and command
+        mask = np.arange(n) == i
+        obs, info = venv.reset(seed=[seeds[i] if j == i else None for j in range(n)],
+                               options={"reset_mask": mask, **(options[i] or {})})
+        observations[i] = obs[i]
+        if not options[i]:  # record the command the env drew
+            episodes[i].options = {k: _item(info[k][i]) for k in
+                                   getattr(venv.unwrapped.envs[i], "command", {})
+                                   if k in info}
+    policy.reset_batch(venv, seeds)
+    active = np.ones(n, dtype=bool)
+    while active.any():
+        actions = policy.act_batch(venv, observations)
+        observations, reward, terminated, truncated, info = venv.step(actions)
+        for i in np.flatnonzero(active):
+            episode = episodes[i]
+            episode.episode_return += float(reward[i])
+            episode.steps.append({k: _item(info[k][i]) for k in keys})
+            episode.observations.append(observations[i])
+            if terminated[i] or truncated[i]:
+                episode.terminated = bool(terminated[i])
+                episode.physics_error = info["physics_error"][i]
+                active[i] = False
+                venv.unwrapped.set_active(active)  # a finished sub-env stands still
+    venv.unwrapped.set_active(np.ones(n, dtype=bool))
+    for episode in episodes:
+        episode.metrics = metric_fn(episode.steps, not episode.terminated)
+        episode.policy = policy
+    return episodes
+
+
+def _item(value):
+    """A numpy scalar as the Python value the single env reports."""
+    return value.item() if isinstance(value, np.generic) else value
+
+
 def summarize(episodes: list[Episode], env_id: str) -> dict:
     """``return_mean/std``, ``success_rate`` and mean/std of every metric."""
     returns = np.array([e.episode_return for e in episodes])

@@ -101,15 +101,16 @@ class ResidualVectorWrapper(gym.vector.VectorWrapper):
         if not np.isfinite(learned).all():
             raise ValueError("actions must be finite")
         inner = self.env.unwrapped
-        resetting = inner.autoresetting.copy()
+        resetting = inner.autoresetting
+        acting = inner.active & ~resetting  # (a sub-env set inactive does not move)
         baseline = np.zeros(learned.shape, dtype=np.float32)
         total = np.zeros(learned.shape, dtype=np.float32)
         for i, controller in enumerate(self.controllers):
-            if not resetting[i]:
+            if acting[i]:
                 baseline[i] = controller.act(inner.envs[i])
                 total[i] = residual_action(baseline[i], learned[i], self.scale)
         observation, reward, terminated, truncated, info = self.env.step(total)
-        for i in np.flatnonzero(resetting):
+        for i in np.flatnonzero(resetting & inner.active):
             self.controllers[i].reset()
         info["action_baseline"], info["action_total"] = baseline, total
         return observation, reward, terminated, truncated, info

@@ -272,3 +272,44 @@ def test_residual_vector_env_is_n_residual_envs_bit_for_bit():
         from hopper_envs.wrappers import ResidualVectorWrapper
 
         ResidualVectorWrapper(gym.make_vec(NATIVE[0], num_envs=1), [None], 0.3)
+
+
+@pytest.mark.parametrize("env_id, spec", [
+    ("hopper_envs/ForwardHop-v0", "shipped"), ("hopper_envs/FrontFlip-v0", "shipped"),
+    ("hopper_envs/BipedWalkHZDPerturbed-v0", "shipped"),
+    ("hopper_envs/VerticalHop-v0", "baseline"), ("hopper_envs/TailReorient3D-v0", "random"),
+])
+def test_batched_episodes_are_the_sequential_ones(env_id, spec):
+    # python -m eval's batched episodes (batched inference, finished sub-envs stopped)
+    # against run_episode one by one: the same records, to the last bit
+    pytest.importorskip("stable_baselines3")
+    from hopper_envs.rollout import command_grid, run_episode, run_episodes
+    from train.policies import resolve
+
+    n, limit = 3, 700
+    for policy in resolve(env_id, spec):
+        env = policy.make_env(max_episode_steps=limit)
+        grid = command_grid(env, n)
+        seeds = [10_000 + i for i in range(n)]
+        one_by_one = [run_episode(env, policy, env_id, s, o) for s, o in zip(seeds, grid)]
+        venv = policy.make_vector_env(n, max_episode_steps=limit)
+        batched = run_episodes(venv, policy, env_id, seeds, grid)
+        assert [e.record() for e in batched] == [e.record() for e in one_by_one]
+        assert all(np.array_equal(a, b) for x, y in zip(batched, one_by_one)
+                   for a, b in zip(x.observations, y.observations))
+        venv.close()
+
+
+def test_an_inactive_sub_env_stands_still():
+    venv = gym.make_vec(NATIVE[0], num_envs=2)
+    venv.reset(seed=0)
+    a = np.full(venv.action_space.shape, 0.4, dtype=np.float32)
+    obs, *_ = venv.step(a)
+    venv.unwrapped.set_active(np.array([True, False]))
+    time = venv.batch.bind("time").copy()
+    again, reward, terminated, truncated, _ = venv.step(a)
+    assert np.array_equal(again[1], obs[1]) and reward[1] == 0.0
+    assert venv.batch.bind("time")[1] == time[1] and venv.batch.bind("time")[0] > time[0]
+    with pytest.raises(ValueError, match="mask"):
+        venv.unwrapped.set_active([True])
+    venv.close()

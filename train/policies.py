@@ -12,6 +12,7 @@ stable-baselines3 import until a learned policy is loaded.
 
 from __future__ import annotations
 
+import copy
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +27,27 @@ from train.runs import run_folder_of
 
 #: the shipped policies, ``<Env>/<name>/`` run folders (in the wheel: the ``eval`` package)
 SHIPPED = Path(__file__).resolve().parents[1] / "eval" / "policies"
+
+
+#: a learned policy infers its actions in blocks of this many rows (padded): the matrix
+#: kernels then see one shape, so that an observation gets the same action, bit for bit,
+#: whether it is evaluated alone or among a batch's (below 16 rows the CPU kernels differ
+#: in the last bits)
+INFERENCE_ROWS = 16
+
+
+def make_vector_env(env_id: str, num_envs: int, env_kwargs: dict | None = None,
+                    residual: bool = False, residual_scale: float = 0.0, looped=None,
+                    **make_kwargs):
+    """``gym.make_vec`` the env as ``make_env`` makes it, ``num_envs`` times in one batch
+    (the residual's is looped, with a baseline per sub-env); ``make_kwargs`` such as
+    ``max_episode_steps`` go to ``gym.make_vec``."""
+    kwargs = {**(env_kwargs or {}), **make_kwargs}
+    if residual:
+        from baselines.residual import make_residual_vector
+
+        return make_residual_vector(env_id, num_envs, residual_scale, **kwargs)
+    return gym.make_vec(env_id, num_envs=num_envs, looped=looped, **kwargs)
 
 
 def make_env(env_id: str, env_kwargs: dict | None = None, residual: bool = False,
@@ -55,13 +77,28 @@ class LoadedPolicy:
         return np.clip(z, -self.clip_obs, self.clip_obs)
 
     def act(self, observation: np.ndarray) -> np.ndarray:
-        action, _ = self.model.predict(self.normalize(observation), deterministic=True)
-        return action
+        return self.act_batch(np.asarray(observation)[None])[0]
+
+    def act_batch(self, observations: np.ndarray) -> np.ndarray:
+        """Deterministic actions for ``(n, dim)`` observations, inferred in blocks of
+        ``INFERENCE_ROWS`` rows (see there)."""
+        z = self.normalize(np.asarray(observations))
+        n, rows = len(z), INFERENCE_ROWS
+        padded = np.zeros((-(-n // rows) * rows,) + z.shape[1:], dtype=z.dtype)
+        padded[:n] = z
+        blocks = [self.model.predict(padded[i:i + rows], deterministic=True)[0]
+                  for i in range(0, len(padded), rows)]
+        return np.concatenate(blocks)[:n]
 
     def make_env(self, **make_kwargs) -> gym.Env:
         m = self.meta
         return make_env(m["env_id"], m.get("env_kwargs"), m["residual"],
                         m.get("residual_scale", 0.0), **make_kwargs)
+
+    def make_vector_env(self, num_envs: int, **make_kwargs):
+        m = self.meta
+        return make_vector_env(m["env_id"], num_envs, m.get("env_kwargs"), m["residual"],
+                               m.get("residual_scale", 0.0), **make_kwargs)
 
 
 def load_policy(path: str | Path, subdir: str = "final") -> LoadedPolicy:
@@ -115,9 +152,18 @@ def load_policy(path: str | Path, subdir: str = "final") -> LoadedPolicy:
 
 
 class Policy:
-    """``make_env()`` builds the env the policy acts in; ``act(env, obs)`` one action."""
+    """``make_env()`` builds the env the policy acts in; ``act(env, obs)`` one action.
+
+    In batch (``hopper_envs.rollout.run_episodes``): ``make_vector_env(n)`` builds ``n``
+    such envs in one native vector env, ``reset_batch(venv, seeds)`` starts them and
+    ``act_batch(venv, observations)`` gives every sub-env's action, each the one ``act``
+    would give that sub-env alone."""
 
     name = "policy"
+    #: whether acting reads each sub-env's single env (a looped vector env)
+    needs_sub_envs = False
+    #: whether evaluation runs it in batch (``eval.evaluate.batched``)
+    batched = False
 
     def __init__(self, env_id: str):
         self.env_id = env_id
@@ -125,10 +171,20 @@ class Policy:
     def make_env(self, **make_kwargs) -> gym.Env:
         return gym.make(self.env_id, **make_kwargs)
 
+    def make_vector_env(self, num_envs: int, **make_kwargs):
+        return gym.make_vec(self.env_id, num_envs=num_envs,
+                            looped=True if self.needs_sub_envs else None, **make_kwargs)
+
     def reset(self, env: gym.Env, seed: int) -> None:
         pass
 
     def act(self, env: gym.Env, observation: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def reset_batch(self, venv, seeds: list[int]) -> None:
+        pass
+
+    def act_batch(self, venv, observations: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
 
@@ -147,8 +203,21 @@ class BaselinePolicy(Policy):
     def reset(self, env, seed):
         self.controller = task(self.env_id).make_baseline(env.unwrapped)
 
+    needs_sub_envs = True
+
     def act(self, env, observation):
         return self.controller.act(env.unwrapped)
+
+    def reset_batch(self, venv, seeds):
+        self.controllers = [task(self.env_id).make_baseline(e)
+                            for e in venv.unwrapped.envs]
+
+    def act_batch(self, venv, observations):
+        actions = np.zeros(venv.action_space.shape, dtype=np.float32)
+        inner = venv.unwrapped
+        for i in np.flatnonzero(inner.active):  # a stopped sub-env needs no action
+            actions[i] = self.controllers[i].act(inner.envs[i])
+        return actions
 
 
 class ZeroPolicy(Policy):
@@ -156,6 +225,9 @@ class ZeroPolicy(Policy):
 
     def act(self, env, observation):
         return np.zeros(env.action_space.shape, dtype=np.float32)
+
+    def act_batch(self, venv, observations):
+        return np.zeros(venv.action_space.shape, dtype=np.float32)
 
 
 class RandomPolicy(Policy):
@@ -167,6 +239,14 @@ class RandomPolicy(Policy):
     def act(self, env, observation):
         return env.action_space.sample()
 
+    def reset_batch(self, venv, seeds):
+        self.spaces = [copy.deepcopy(venv.single_action_space) for _ in seeds]
+        for space, seed in zip(self.spaces, seeds):
+            space.seed(seed)
+
+    def act_batch(self, venv, observations):
+        return np.array([space.sample() for space in self.spaces])
+
 
 class LearnedPolicy(Policy):
     """A trained run (its folder, a model folder in it, or a model zip); residual runs act
@@ -175,6 +255,8 @@ class LearnedPolicy(Policy):
     The policy is named after its run folder, with ``@<model folder>`` when it is not the
     run's default model (``RUN@best``, ``RUN@step_0000050000``).
     """
+
+    batched = True
 
     def __init__(self, env_id: str, path: str | Path, name: str | None = None):
         super().__init__(env_id)
@@ -199,8 +281,14 @@ class LearnedPolicy(Policy):
     def make_env(self, **make_kwargs):
         return self.loaded.make_env(**make_kwargs)
 
+    def make_vector_env(self, num_envs: int, **make_kwargs):
+        return self.loaded.make_vector_env(num_envs, **make_kwargs)
+
     def act(self, env, observation):
         return self.loaded.act(observation)
+
+    def act_batch(self, venv, observations):
+        return self.loaded.act_batch(observations)
 
 
 def shipped_runs(env_id: str) -> list[Path]:

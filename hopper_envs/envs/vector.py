@@ -118,7 +118,7 @@ class BatchedVectorEnv(VectorEnv):
         self._min_advance = first._min_advance
         if self.looped:
             self._view = None
-            self._infos: list[dict] = [{} for _ in self.envs]  # each sub-env's latest
+            self._infos: list[dict | None] = [None] * self.num_envs  # each sub-env's latest
         else:
             self._view = first._batch_view(self._bound, self.batch.model)
             self._view._set_batch_state(stack([e._batch_state() for e in self.envs]))
@@ -126,6 +126,23 @@ class BatchedVectorEnv(VectorEnv):
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._started = False
+        self._active = np.ones(self.num_envs, dtype=bool)
+
+    def set_active(self, mask) -> None:
+        """Step only the sub-envs of ``mask`` (``(num_envs,)`` bools, all True by default):
+        the others stand still, returning their last observation with reward 0 and no
+        flags, their state and info not meaningful until they are reset. An evaluation
+        that runs one episode per sub-env stops the finished ones with it."""
+        mask = np.asarray(mask)
+        if mask.shape != (self.num_envs,) or mask.dtype != bool:
+            raise ValueError(f"mask must be a bool array of shape ({self.num_envs},), "
+                             f"got {mask!r}")
+        self._active = mask.copy()
+
+    @property
+    def active(self) -> np.ndarray:
+        """Which sub-envs ``step`` steps (``set_active``), ``(num_envs,)``."""
+        return self._active.copy()
 
     @property
     def autoresetting(self) -> np.ndarray:
@@ -202,10 +219,11 @@ class BatchedVectorEnv(VectorEnv):
         array, clipped = self._validate(actions)
         if self.looped:
             return self._step_looped(array)
-        resetting = self._autoreset
-        stepping = ~resetting
-        any_reset = bool(resetting.any())
-        ids = np.flatnonzero(stepping) if any_reset else None
+        idle = ~self._active
+        resetting = self._autoreset & self._active
+        stepping = ~self._autoreset & self._active
+        any_reset, any_idle = bool(resetting.any()), bool(idle.any())
+        ids = np.flatnonzero(stepping) if any_reset or any_idle else None
         self._bound["ctrl"][:] = self._ctrl_center + self._ctrl_half * clipped
         t0 = self._time.copy()
         bad0 = self._bad_state_warnings()
@@ -244,10 +262,16 @@ class BatchedVectorEnv(VectorEnv):
             terminated = terminated & stepping
             self._elapsed[resetting] = 0
             truncated = truncated & stepping
+        ended = terminated | truncated
+        if any_idle:
+            observation[idle], reward = self._obs[idle], np.where(idle, 0.0, reward)
+            terminated, truncated = terminated & ~idle, truncated & ~idle
+            self._elapsed[idle] -= 1
+            ended = np.where(idle, self._autoreset, ended)
         info = self._info(view._task_info(),
                           {f"reward_{k}": v for k, v in terms.items()}, errors)
         self._obs = observation
-        self._autoreset = terminated | truncated
+        self._autoreset = ended
         return (observation.copy(), np.asarray(reward, dtype=np.float64), terminated,
                 truncated, info)
 
@@ -269,8 +293,9 @@ class BatchedVectorEnv(VectorEnv):
         env's ``_begin_step`` (its controls), one batch call, then a copy of the simulation
         back into the single env and its ``_end_step``."""
         n, bound = self.num_envs, self._bound
-        resetting = self._autoreset
-        stepping = np.flatnonzero(~resetting)
+        resetting = self._autoreset & self._active
+        idle = ~self._active
+        stepping = np.flatnonzero(~self._autoreset & self._active)
         begun = {}
         for i in stepping:
             env = self.envs[i]
@@ -303,16 +328,29 @@ class BatchedVectorEnv(VectorEnv):
                 obs[i], self._infos[i] = first, info
             self._elapsed[resetting] = 0
             truncated &= ~resetting
+        ended = terminated | truncated
+        if idle.any():
+            truncated &= ~idle
+            self._elapsed[idle] -= 1
+            ended = np.where(idle, self._autoreset, ended)
         self._obs = obs
-        self._autoreset = terminated | truncated
+        self._autoreset = ended
         return obs.copy(), reward, terminated, truncated, self._stack_infos(self._infos)
 
-    def _stack_infos(self, infos: list[dict]) -> dict[str, Any]:
-        """The sub-envs' info dicts as one dict of arrays, each with its ``_key`` mask."""
+    def _stack_infos(self, infos: list[dict | None]) -> dict[str, Any]:
+        """The sub-envs' info dicts as one dict of arrays, each with its ``_key`` mask (a
+        sub-env not reset yet has no info: its mask is False and its entry a copy of
+        another's)."""
+        present = [i for i, info in enumerate(infos) if info]
+        if not present:
+            return {}
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[present] = True
+        fill = infos[present[0]]
+        rows = [info if info else fill for info in infos]
         out: dict[str, Any] = {}
-        mask = np.ones(self.num_envs, dtype=bool)
-        for key in infos[0]:
-            values = [info[key] for info in infos]
+        for key in fill:
+            values = [info[key] for info in rows]
             out[key] = (np.array(values, dtype=object) if key == "physics_error"
                         else np.array(values))
             out[f"_{key}"] = mask
