@@ -24,14 +24,19 @@ table gives env steps/s, also as a ratio to the same raw single-thread limit:
 * ``ppo dummy``, ``ppo native``: PPO end to end (rollouts and updates) with the env's yml
   block, on SB3's ``DummyVecEnv`` (today's path) and on the native vector env, for
   ``--ppo-steps`` steps; and ``ppo native 64``: the same on 64 sub-envs with the block's
-  rollout size (``n_steps`` = block ``n_envs * n_steps / 64``), a speed figure only (no
-  yml block ships it).
+  rollout size (``n_steps`` = block ``n_envs * n_steps / 64``);
+* ``residual 64``: the residual vector env (looped, a baseline per sub-env) at N = 64 with
+  batched inference of a shipped residual policy (or a fresh PPO policy);
+
+and, per task, the seconds of ``python -m eval``'s 20 episodes of a shipped learned policy
+against the baseline's (``--eval-episodes``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
@@ -190,6 +195,49 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None) -> fl
     return seconds
 
 
+def time_residual_vector(env_id: str, steps: int, n: int = 64) -> float:
+    """Seconds per env step of the residual vector env at ``n`` sub-envs with batched
+    inference (a shipped residual policy, else a fresh PPO policy)."""
+    from train.policies import LearnedPolicy, make_vector_env, shipped_runs
+
+    runs = [r for r in shipped_runs(env_id)
+            if json.loads((r / "run.json").read_text())["residual"]]
+    if runs:
+        policy = LearnedPolicy(env_id, runs[0])
+        venv = policy.make_vector_env(n)
+        act = policy.loaded.act_batch
+    else:
+        from stable_baselines3 import PPO
+
+        venv = make_vector_env(env_id, n, residual=True, residual_scale=0.3)
+        model = PPO("MlpPolicy", gym.make(env_id), device="cpu", seed=0)
+        act = lambda o: model.predict(o, deterministic=True)[0]  # noqa: E731
+    obs, _ = venv.reset(seed=0)
+    count = max(1, steps // n)
+    t = time.perf_counter()
+    for _ in range(count):
+        obs, *_ = venv.step(act(obs))
+    seconds = (time.perf_counter() - t) / (count * n)
+    venv.close()
+    return seconds
+
+
+def time_eval(env_id: str, episodes: int) -> dict:
+    """Seconds of ``python -m eval``'s ``episodes`` episodes: the baseline and the first
+    shipped learned policy."""
+    from eval.evaluate import evaluate
+    from train.policies import resolve
+
+    out = {}
+    names = ["baseline"] if task(env_id).baseline is not None else []
+    for spec in names + (["shipped"] if task(env_id).unshipped is None else []):
+        policy = resolve(env_id, spec)[0]
+        t = time.perf_counter()
+        evaluate(env_id, policy, episodes, 10_000, progress=False)
+        out["learned" if spec == "shipped" else "baseline"] = time.perf_counter() - t
+    return out
+
+
 def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: int,
                  ppo: bool) -> dict:
     from gymnasium.vector import AsyncVectorEnv, SyncVectorEnv
@@ -206,6 +254,8 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
         venv = cls([lambda: gym.make(env_id)] * 16)
         out[name] = 1.0 / _best(lambda: time_vector(venv, steps), repeats)
         venv.close()
+    if ppo and task(env_id).baseline is not None:
+        out["residual 64"] = 1.0 / time_residual_vector(env_id, steps)
     if ppo:
         out["ppo dummy"] = 1.0 / time_ppo(env_id, "dummy", ppo_steps)
         out["ppo native"] = 1.0 / time_ppo(env_id, "native", ppo_steps)
@@ -224,6 +274,8 @@ def main(argv=None) -> int:
                    help="env steps of each PPO end-to-end timing")
     p.add_argument("--no-vector", dest="vector", action="store_false",
                    help="skip the vector-env table")
+    p.add_argument("--eval-episodes", type=int, default=20,
+                   help="episodes of the evaluation timing (0: skip it)")
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
     if args.steps < 10 or args.repeats < 1:
@@ -252,7 +304,7 @@ def main(argv=None) -> int:
                                               args.repeats, args.ppo_steps, args.policy)
     if vector:
         columns = ("native 1", "native 16", "native 64", "sync 16", "async 16",
-                   "ppo dummy", "ppo native", "ppo native 64")
+                   "residual 64", "ppo dummy", "ppo native", "ppo native 64")
         print("\n| env (vector) | " + " | ".join(f"{c} (steps/s, x raw)" for c in columns)
               + " |")
         print("|---|" + "---|" * len(columns))
@@ -261,6 +313,16 @@ def main(argv=None) -> int:
                      for k in columns]
             print(f"| {env_id.split('/')[-1]} | " + " | ".join(cells) + " |")
         results["vector"] = vector
+    if args.vector and args.policy and args.eval_episodes > 0:
+        timings = {env_id: time_eval(env_id, args.eval_episodes)
+                   for env_id in args.env or hopper_envs.ENV_IDS}
+        print(f"\n| env | eval: {args.eval_episodes} episodes of the baseline (s) | of a "
+              "learned policy (s) | learned / baseline |\n|---|---|---|---|")
+        for env_id, t in timings.items():
+            ratio = (f"{t['learned'] / t['baseline']:.2f}" if len(t) == 2 else "-")
+            print(f"| {env_id.split('/')[-1]} | {t.get('baseline', math.nan):.1f} | "
+                  f"{t.get('learned', math.nan):.1f} | {ratio} |")
+        results["eval_seconds"] = timings
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)
