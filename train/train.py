@@ -52,6 +52,8 @@ class Args:
     seed: int = 0
     timesteps: int | None = None
     n_envs: int | None = None
+    n_steps: int | None = None
+    batch_size: int | None = None
     resume: str | None = None
     log_dir: str = "runs"
     run_name: str | None = None
@@ -75,6 +77,10 @@ def parse_args(argv=None) -> Args:
     p.add_argument("--timesteps", type=int, default=None,
                    help="total environment steps (default: n_timesteps of the yml)")
     p.add_argument("--n-envs", type=int, default=None)
+    p.add_argument("--n-steps", type=int, default=None,
+                   help="PPO rollout steps per env (default: the yml block's)")
+    p.add_argument("--batch-size", type=int, default=None,
+                   help="minibatch size (default: the yml block's)")
     p.add_argument("--resume", default=None, help="run folder to continue")
     p.add_argument("--log-dir", default="runs")
     p.add_argument("--run-name", default=None)
@@ -86,16 +92,19 @@ def parse_args(argv=None) -> Args:
     p.add_argument("--verbose", type=int, default=0)
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     p.add_argument("--vec", choices=list(VEC_KINDS), default=None,
-                   help="vector env: native (gym.make_vec on mujoco.batch, the default), "
-                        "dummy or subproc (SB3's, of single envs); all give the same "
-                        "episodes")
+                   help="vector env: native (gym.make_vec on mujoco.batch), dummy or "
+                        "subproc (SB3's, of single envs); all give the same episodes and "
+                        "so the same run. Default: native from 16 envs, where it is "
+                        "faster, else dummy")
     ns = p.parse_args(argv)
     args = Args(**vars(ns))
-    for name in ("timesteps", "n_envs", "checkpoint_freq", "eval_freq", "eval_episodes",
-                 "keep_checkpoints"):
+    for name in ("timesteps", "n_envs", "n_steps", "batch_size", "checkpoint_freq",
+                 "eval_freq", "eval_episodes", "keep_checkpoints"):
         value = getattr(args, name)
         if value is not None and value < 1:
             p.error(f"--{name.replace('_', '-')} must be >= 1, got {value}")
+    if args.n_steps is not None and args.algo != "ppo":
+        p.error("--n-steps is PPO's (SAC has no rollouts)")
     return args
 
 
@@ -180,10 +189,10 @@ def main(argv=None) -> Path:
     torch.set_num_threads(args.threads)
     algo_cls = {"ppo": PPO, "sac": SAC}[args.algo]
     try:  # checked before a run folder is written
-        vec = args.vec or default_vec(args.env, args.residual)
+        native = has_native(args.env)
     except ValueError as error:
         raise SystemExit(f"python -m train: error: --env: {error}") from None
-    if vec == "native" and not has_native(args.env):
+    if args.vec == "native" and not native:
         raise SystemExit(f"python -m train: error: --vec native: {args.env} has no native "
                          "vector env; use --vec dummy or subproc")
     if args.resume:
@@ -199,8 +208,9 @@ def main(argv=None) -> Path:
         config = load_hyperparams(args.algo, args.env, args.residual)
         if args.timesteps is not None:
             config["n_timesteps"] = args.timesteps
-        if args.n_envs is not None:
-            config["n_envs"] = args.n_envs
+        for name in ("n_envs", "n_steps", "batch_size"):
+            if getattr(args, name) is not None:
+                config[name] = getattr(args, name)
         name = args.run_name or "{}__{}{}__{}__{}".format(
             args.env.split("/")[-1], args.algo, "_residual" if args.residual else "",
             args.seed, time.strftime("%Y%m%d-%H%M%S"))
@@ -228,6 +238,7 @@ def main(argv=None) -> Path:
 
     normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
         else None
+    vec = args.vec or default_vec(args.env, config["n_envs"])
     try:
         venv = make_venv(vec, args.env, config["n_envs"], args.seed, env_fn, env_kwargs,
                          args.residual, scale)

@@ -114,9 +114,15 @@ def has_native(env_id: str) -> bool:
     return task(env_id).vector_entry_point is not None
 
 
-def default_vec(env_id: str, residual: bool) -> str:
-    """``native`` where the task has a native vector env, else ``dummy``."""
-    return "native" if has_native(env_id) else "dummy"
+#: from this many envs the native vector env trains faster than ``DummyVecEnv`` (it has a
+#: fixed cost per step; ``python -m eval bench``)
+NATIVE_FROM_ENVS = 16
+
+
+def default_vec(env_id: str, n_envs: int) -> str:
+    """``native`` for ``n_envs >= NATIVE_FROM_ENVS`` where the task has a native vector
+    env, else ``dummy``: the two give the same run, so the choice is speed alone."""
+    return "native" if has_native(env_id) and n_envs >= NATIVE_FROM_ENVS else "dummy"
 
 
 def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
