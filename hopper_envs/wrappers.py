@@ -22,6 +22,17 @@ def check_scale(scale) -> float:
     return float(scale)
 
 
+def check_learned(action, shape: tuple[int, ...]) -> np.ndarray:
+    """The learned part of a residual action as float32, of ``shape`` and finite; else
+    ``ValueError`` naming what is wrong."""
+    learned = np.asarray(action, dtype=np.float32)
+    if learned.shape != shape:
+        raise ValueError(f"action has shape {learned.shape}, expected {shape}")
+    if not np.isfinite(learned).all():
+        raise ValueError(f"action must be finite, got {learned.tolist()}")
+    return learned
+
+
 class ResidualWrapper(gym.Wrapper):
     """``action = clip(baseline(env) + scale * learned, -1, 1)``.
 
@@ -47,12 +58,7 @@ class ResidualWrapper(gym.Wrapper):
         return observation, info
 
     def step(self, action):
-        learned = np.asarray(action, dtype=np.float32)
-        if learned.shape != self.action_space.shape:
-            raise ValueError(f"action has shape {learned.shape}, "
-                             f"expected {self.action_space.shape}")
-        if not np.isfinite(learned).all():
-            raise ValueError(f"action must be finite, got {learned.tolist()}")
+        learned = check_learned(action, self.action_space.shape)
         baseline = self.controller.act(self.env.unwrapped)
         total = residual_action(baseline, learned, self.scale)
         observation, reward, terminated, truncated, info = self.env.step(total)
@@ -94,12 +100,7 @@ class ResidualVectorWrapper(gym.vector.VectorWrapper):
         return observation, info
 
     def step(self, actions):
-        learned = np.asarray(actions, dtype=np.float32)
-        if learned.shape != self.action_space.shape:
-            raise ValueError(f"actions have shape {learned.shape}, "
-                             f"expected {self.action_space.shape}")
-        if not np.isfinite(learned).all():
-            raise ValueError("actions must be finite")
+        learned = check_learned(actions, self.action_space.shape)
         inner = self.env.unwrapped
         resetting = inner.autoresetting
         acting = inner.active & ~resetting  # (a sub-env set inactive does not move)

@@ -16,7 +16,7 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayou
                                    check_range)
 from hopper_envs.envs.pushes import PushSchedule
 from hopper_envs.envs.randomization import LinkMassFrictionRandomizer
-from hopper_envs.envs.vector import BatchedVectorEnv
+from hopper_envs.envs.vector import vector_env_class
 from hopper_envs.physics.rabbit import ACTUATED, RabbitPhysics
 
 _DEFAULT_XML = "rabbit/scene.xml"
@@ -375,24 +375,12 @@ class BipedWalkHZDPerturbedEnv(BipedWalkHZDEnv):
                          friction_range=friction_range, **kwargs)
 
 
-class BipedWalkHZDVectorEnv(BatchedVectorEnv):
-    """``gym.make_vec("hopper_envs/BipedWalkHZD-v0", num_envs=N)``: N ``BipedWalkHZDEnv`` simulations in one
-    ``mujoco.batch``, looped (``hopper_envs.envs.vector``: the physics is batched, each
-    sub-env's task logic is its own single env's); the keyword arguments are the single
-    env's, plus ``max_episode_steps`` and ``nthread``."""
-
-    def __init__(self, num_envs: int = 1, **kwargs):
-        super().__init__(BipedWalkHZDEnv, num_envs, **kwargs)
+#: ``gym.make_vec("hopper_envs/BipedWalkHZD-v0", num_envs=N)``
+BipedWalkHZDVectorEnv = vector_env_class(BipedWalkHZDEnv)
 
 
-class BipedWalkHZDPerturbedVectorEnv(BatchedVectorEnv):
-    """``gym.make_vec("hopper_envs/BipedWalkHZDPerturbed-v0", num_envs=N)``: N ``BipedWalkHZDPerturbedEnv`` simulations in one
-    ``mujoco.batch``, looped (``hopper_envs.envs.vector``: the physics is batched, each
-    sub-env's task logic is its own single env's); the keyword arguments are the single
-    env's, plus ``max_episode_steps`` and ``nthread``."""
-
-    def __init__(self, num_envs: int = 1, **kwargs):
-        super().__init__(BipedWalkHZDPerturbedEnv, num_envs, **kwargs)
+#: ``gym.make_vec("hopper_envs/BipedWalkHZDPerturbed-v0", num_envs=N)``
+BipedWalkHZDPerturbedVectorEnv = vector_env_class(BipedWalkHZDPerturbedEnv)
 
 
 # -- episode metrics -----------------------------------------------------------------------

@@ -12,7 +12,7 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonneg
                                    check_positive, check_range)
 from hopper_envs.envs.randomization import DynamicsRandomizer, DynamicsRanges
 from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
-from hopper_envs.envs.vector import BatchedVectorEnv
+from hopper_envs.envs.vector import vector_env_class
 
 _OBSERVATION = ObservationLayout(
     ("torso_height", "m"), ("forward_velocity_filtered", "m/s"), ("torso_z_velocity", "m/s"),
@@ -307,13 +307,8 @@ class ForwardHopEnv(TailedHopperEnv):
         }
 
 
-class ForwardHopVectorEnv(BatchedVectorEnv):
-    """``gym.make_vec("hopper_envs/ForwardHop-v0", num_envs=N)``: N ``ForwardHopEnv``
-    simulations in one ``mujoco.batch`` (``hopper_envs.envs.vector``); the keyword
-    arguments are the single env's, plus ``max_episode_steps`` and ``nthread``."""
-
-    def __init__(self, num_envs: int = 1, **kwargs):
-        super().__init__(ForwardHopEnv, num_envs, **kwargs)
+#: ``gym.make_vec("hopper_envs/ForwardHop-v0", num_envs=N)``
+ForwardHopVectorEnv = vector_env_class(ForwardHopEnv)
 
 
 # -- episode metrics -----------------------------------------------------------------------

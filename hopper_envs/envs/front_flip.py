@@ -14,7 +14,7 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonneg
                                    check_positive)
 from hopper_envs.envs.flip_tracker import UPRIGHT, FlipTracker, upright_error
 from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
-from hopper_envs.envs.vector import BatchedVectorEnv
+from hopper_envs.envs.vector import vector_env_class
 
 _OBSERVATION = ObservationLayout(
     ("torso_height", "m"), ("forward_velocity", "m/s"), ("torso_z_velocity", "m/s"),
@@ -312,13 +312,8 @@ class FrontFlipEnv(TailedHopperEnv):
         }
 
 
-class FrontFlipVectorEnv(BatchedVectorEnv):
-    """``gym.make_vec("hopper_envs/FrontFlip-v0", num_envs=N)``: N ``FrontFlipEnv``
-    simulations in one ``mujoco.batch`` (``hopper_envs.envs.vector``); the keyword
-    arguments are the single env's, plus ``max_episode_steps`` and ``nthread``."""
-
-    def __init__(self, num_envs: int = 1, **kwargs):
-        super().__init__(FrontFlipEnv, num_envs, **kwargs)
+#: ``gym.make_vec("hopper_envs/FrontFlip-v0", num_envs=N)``
+FrontFlipVectorEnv = vector_env_class(FrontFlipEnv)
 
 
 # -- episode metrics -----------------------------------------------------------------------

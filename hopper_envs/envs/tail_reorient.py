@@ -15,7 +15,7 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayou
                                    check_command_value, check_nonnegative, check_positive,
                                    check_reset_options)
 from hopper_envs.physics.tail3d import TAIL_JOINTS, Tail3DPhysics
-from hopper_envs.envs.vector import BatchedVectorEnv
+from hopper_envs.envs.vector import vector_env_class
 
 _DEFAULT_XML = "tail3d/scene.xml"
 _JOINT_LIMIT_MARGIN = 0.1  # fraction of a tail joint's half-range where the limit cost starts
@@ -439,14 +439,8 @@ class TailReorient3DEnv(HopperEnvBase):
         }
 
 
-class TailReorient3DVectorEnv(BatchedVectorEnv):
-    """``gym.make_vec("hopper_envs/TailReorient3D-v0", num_envs=N)``: N ``TailReorient3DEnv`` simulations in one
-    ``mujoco.batch``, looped (``hopper_envs.envs.vector``: the physics is batched, each
-    sub-env's task logic is its own single env's); the keyword arguments are the single
-    env's, plus ``max_episode_steps`` and ``nthread``."""
-
-    def __init__(self, num_envs: int = 1, **kwargs):
-        super().__init__(TailReorient3DEnv, num_envs, **kwargs)
+#: ``gym.make_vec("hopper_envs/TailReorient3D-v0", num_envs=N)``
+TailReorient3DVectorEnv = vector_env_class(TailReorient3DEnv)
 
 
 # -- episode metrics -----------------------------------------------------------------------

@@ -384,6 +384,22 @@ class BatchedVectorEnv(VectorEnv):
             env.close()
 
 
+def vector_env_class(env_class: type) -> type:
+    """The native vector env class of the single env ``env_class`` (the task's
+    ``vector_entry_point``): ``<Task>VectorEnv(num_envs, **kwargs)`` is
+    ``BatchedVectorEnv(env_class, num_envs, **kwargs)``, with the single env's keyword
+    arguments plus ``max_episode_steps``, ``nthread`` and ``looped``."""
+
+    def __init__(self, num_envs: int = 1, **kwargs):
+        BatchedVectorEnv.__init__(self, env_class, num_envs, **kwargs)
+
+    name = env_class.__name__.removesuffix("Env") + "VectorEnv"
+    return type(name, (BatchedVectorEnv,), {
+        "__init__": __init__, "__module__": env_class.__module__, "__qualname__": name,
+        "__doc__": f"N ``{env_class.__name__}`` simulations in one ``mujoco.batch`` "
+                   "(``hopper_envs.envs.vector.BatchedVectorEnv``)."})
+
+
 def _obs_rows(columns: np.ndarray, num_envs: int) -> np.ndarray:
     """The ``(num_envs, dim)`` observation from a layout's ``(dim, num_envs)`` build."""
     return np.ascontiguousarray(np.broadcast_to(columns, (columns.shape[0], num_envs)).T)

@@ -12,7 +12,7 @@ from hopper_envs import rewards
 from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonnegative,
                                    check_positive, check_range)
 from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
-from hopper_envs.envs.vector import BatchedVectorEnv
+from hopper_envs.envs.vector import vector_env_class
 
 _OBSERVATION = ObservationLayout(
     ("torso_height", "m"), ("torso_z_velocity", "m/s"), ("leg_deflection", "m"),
@@ -189,13 +189,8 @@ class VerticalHopEnv(TailedHopperEnv):
         }
 
 
-class VerticalHopVectorEnv(BatchedVectorEnv):
-    """``gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=N)``: N ``VerticalHopEnv``
-    simulations in one ``mujoco.batch`` (``hopper_envs.envs.vector``); the keyword
-    arguments are the single env's, plus ``max_episode_steps`` and ``nthread``."""
-
-    def __init__(self, num_envs: int = 1, **kwargs):
-        super().__init__(VerticalHopEnv, num_envs, **kwargs)
+#: ``gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=N)``
+VerticalHopVectorEnv = vector_env_class(VerticalHopEnv)
 
 
 # -- episode metrics -----------------------------------------------------------------------
