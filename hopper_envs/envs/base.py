@@ -306,8 +306,9 @@ class HopperEnvBase(MujocoEnv):
     def _randomize_dynamics(self) -> None:
         """Draw the episode's model parameters (tasks with domain randomisation)."""
 
-    def _batch_view(self, bound: dict[str, np.ndarray], model: mujoco.MjModel):
-        """A copy of this env that runs its task methods on a batch's arrays (see
+    def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
+        """A copy of this env that runs its task methods on the arrays of ``batch`` (its
+        ``bound`` state fields), beside the sub-envs' single envs ``envs`` (see
         ``hopper_envs.envs.vector``); a task without one gets the looped vector env."""
         raise NotImplementedError
 

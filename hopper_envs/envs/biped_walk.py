@@ -16,8 +16,8 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayou
                                    check_range)
 from hopper_envs.envs.pushes import PushSchedule
 from hopper_envs.envs.randomization import LinkMassFrictionRandomizer
-from hopper_envs.envs.vector import vector_env_class
-from hopper_envs.physics.rabbit import ACTUATED, RabbitPhysics
+from hopper_envs.envs.vector import batch_view, vector_env_class
+from hopper_envs.physics.rabbit import ACTUATED, BatchRabbitPhysics, RabbitPhysics
 
 _DEFAULT_XML = "rabbit/scene.xml"
 _LINKS = ("torso", "femur1", "tibia1", "femur2", "tibia2")
@@ -272,15 +272,43 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self._last_action = tuple(state["last_action"])
 
     def _update_task(self) -> None:
-        p = self.physics
+        p, ops = self.physics, self._ops
         swing = 1 - self._stance
-        if p.foot_touch(swing) and self._phase_of(self._stance) > _STANCE_SWITCH_PHASE:
-            self._stance = swing
-            self._step_count += 1
-            self._last_step_time = self.data.time
+        switch = p.foot_touch(swing) & (self._phase_of(self._stance) > _STANCE_SWITCH_PHASE)
+        self._stance = ops.where(switch, swing, self._stance)
+        self._step_count = self._step_count + switch
+        self._last_step_time = ops.where(switch, self.data.time, self._last_step_time)
         self._speed_average += self._speed_blend * (p.hip_velocity()[0] - self._speed_average)
-        self._pushes.update(self.np_random, self.data.time, self.data, p.torso_body)
+        self._update_pushes()
         self._refresh()
+
+    def _update_pushes(self) -> None:
+        """Advance the push schedule and set the next step's push (a batch view runs each
+        sub-env's own schedule, on its own generator)."""
+        self._pushes.update(self.np_random, self.data.time, self.data, self.physics.torso_body)
+
+    # -- batch (hopper_envs.envs.vector) -------------------------------------------------
+    def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
+        bound = {**bound, "xpos": batch.bind("xpos"),
+                 "actuator_force": batch.bind("actuator_force")}
+        view = batch_view(self, BatchRabbitPhysics(batch.model, bound), bound["time"])
+        view._pushes = _SubEnvPushes(envs, bound["time"], bound["xfrc_applied"],
+                                     self.physics.torso_body)
+        view._update_pushes = view._pushes.update
+        return view
+
+    def _batch_state(self) -> dict[str, Any]:
+        """The task state a vector env holds as arrays (the push schedules stay with the
+        sub-envs' single envs)."""
+        return {"command": self.command, "_stance": self._stance,
+                "_step_count": self._step_count, "_last_step_time": self._last_step_time,
+                "_speed_average": self._speed_average, "_total_mass": self._total_mass,
+                "_dr_info": self._dr_info, "_phase": self._phase, "_pitch": self._pitch,
+                "_hip_height": self._hip_height, "_fallen": self._fallen,
+                "_stalled": self._stalled}
+
+    def _set_batch_state(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
 
     def _phase_of(self, stance: int) -> float:
         """The normalised phase with leg ``stance`` in stance (see the observation)."""
@@ -296,8 +324,8 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self._pitch = p.torso_pitch()
         self._hip_height = p.hip_height()
         knees_low = p.lowest_knee_height() < _KNEE_FALL_HEIGHT
-        self._fallen = bool(self._hip_height < self._fall_height
-                            or abs(self._pitch) > self._fall_pitch or knees_low)
+        self._fallen = ((self._hip_height < self._fall_height)
+                        | (abs(self._pitch) > self._fall_pitch) | knees_low)
         self._stalled = self.data.time - self._last_step_time > self._stall_time
 
     # -- observation, reward, termination ------------------------------------------------
@@ -308,7 +336,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
             joint_angles=p.joint_angles(), joint_rates=p.joint_rates(),
             torso_pitch=self._pitch, torso_pitch_rate=p.torso_pitch_rate(),
             hip_height=self._hip_height,
-            hip_x_velocity=vx, hip_z_velocity=vz, stance_leg=float(self._stance),
+            hip_x_velocity=vx, hip_z_velocity=vz, stance_leg=self._stance * 1.0,
             phase=self._phase, forward_velocity_filtered=self._speed_average,
             target_speed=self.command["target_speed"])
 
@@ -322,19 +350,19 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         return self._stalled
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        healthy = healthy and not (self._fallen or self._stalled)
-        w = self._weights
+        ops, w = self._ops, self._weights
+        healthy = healthy & ops.not_(self._fallen | self._stalled)
         error = self._speed_average - self.command["target_speed"]
         return {
-            "speed": w["speed"] * rewards.gaussian_tracking(error, self._speed_tolerance),
+            "speed": w["speed"] * rewards.gaussian_tracking(error, self._speed_tolerance, ops),
             "upright": w["upright"] * rewards.gaussian_tracking(self._pitch,
-                                                                self._pitch_tolerance),
+                                                                self._pitch_tolerance, ops),
             "torque": -w["torque"] * rewards.cost_ctrl(action),
-            "alive": w["alive"] * rewards.reward_alive(healthy),
+            "alive": w["alive"] * rewards.reward_alive(healthy, ops),
         }
 
     def _is_terminated(self) -> bool:
-        return self._fallen or self._stalled
+        return self._fallen | self._stalled
 
     def _task_info(self) -> dict[str, Any]:
         p = self.physics
@@ -381,6 +409,32 @@ BipedWalkHZDVectorEnv = vector_env_class(BipedWalkHZDEnv)
 
 #: ``gym.make_vec("hopper_envs/BipedWalkHZDPerturbed-v0", num_envs=N)``
 BipedWalkHZDPerturbedVectorEnv = vector_env_class(BipedWalkHZDPerturbedEnv)
+
+
+class _SubEnvPushes:
+    """A batch view's pushes: each sub-env's own ``PushSchedule`` (in its single env, on its
+    generator), advanced every step, with the forces written into the batch's
+    ``xfrc_applied``; ``force`` and ``count`` are their values as arrays."""
+
+    def __init__(self, envs: list, time: np.ndarray, xfrc_applied: np.ndarray, body: int):
+        self._envs, self._time, self._xfrc, self._body = envs, time, xfrc_applied, body
+        self._enabled = envs[0]._pushes.enabled
+
+    def update(self) -> None:
+        if not self._enabled:  # the forces stay 0
+            return
+        time = self._time.tolist()
+        for i, env in enumerate(self._envs):
+            env._pushes.update(env.np_random, time[i], env.data, self._body)
+            self._xfrc[i, self._body, 0] = env._pushes.force
+
+    @property
+    def force(self) -> np.ndarray:
+        return np.array([env._pushes.force for env in self._envs])
+
+    @property
+    def count(self) -> np.ndarray:
+        return np.array([env._pushes.count for env in self._envs])
 
 
 # -- episode metrics -----------------------------------------------------------------------

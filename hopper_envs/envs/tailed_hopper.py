@@ -87,8 +87,8 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
         self._apex = state["apex"]
 
     # -- batch (hopper_envs.envs.vector) -------------------------------------------------
-    def _batch_view(self, bound: dict[str, np.ndarray], model):
-        physics = BatchTailedHopperPhysics(model, bound["qpos"], bound["qvel"],
+    def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
+        physics = BatchTailedHopperPhysics(batch.model, bound["qpos"], bound["qvel"],
                                            bound["sensordata"])
         return batch_view(self, physics, bound["time"])
 

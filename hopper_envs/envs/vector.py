@@ -56,8 +56,9 @@ class BatchedVectorEnv(VectorEnv):
     (see the module docstring).
 
     Args:
-        env_class: the task's single env class; it must implement ``_batch_view`` and
-            ``_batch_state``/``_set_batch_state`` (``TailedHopperEnv`` does).
+        env_class: the task's single env class. With ``_batch_view`` and
+            ``_batch_state``/``_set_batch_state`` (``TailedHopperEnv``,
+            ``BipedWalkHZDEnv``) its task logic runs on arrays, else looped.
         num_envs: the number of sub-envs.
         max_episode_steps: truncate each sub-env's episode after this many steps (the
             registration's limit through ``gym.make_vec``); None for no limit.
@@ -120,7 +121,7 @@ class BatchedVectorEnv(VectorEnv):
             self._view = None
             self._infos: list[dict | None] = [None] * self.num_envs  # each sub-env's latest
         else:
-            self._view = first._batch_view(self._bound, self.batch.model)
+            self._view = first._batch_view(self._bound, self.batch, self.envs)
             self._view._set_batch_state(stack([e._batch_state() for e in self.envs]))
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float64)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
@@ -451,6 +452,7 @@ def batch_view(env, physics, time: np.ndarray):
     view._ops = ARRAY
     view.physics = physics
     view.data = _BatchClock(time)
+    view.np_random = None  # each sub-env's generator is its own single env's
     return view
 
 

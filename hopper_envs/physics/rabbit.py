@@ -109,7 +109,7 @@ class RabbitPhysics:
     # -- feet ----------------------------------------------------------------------------
     def foot_touch(self, leg: int) -> bool:
         """Whether foot ``leg`` (0 or 1) touches the floor (touch sensor of the last step)."""
-        return self._sensordata[self._touch[leg]] > 0.0
+        return float(self._sensordata[self._touch[leg]]) > 0.0
 
     def foot_position(self, leg: int) -> tuple[float, float]:
         """Foot ``leg``'s (x, z) of the contact point (sphere bottom), m."""
@@ -133,3 +133,57 @@ class RabbitPhysics:
     def actuator_limits(self) -> np.ndarray:
         """Torque limits of the actuators in action order (upper ``ctrlrange``), N m."""
         return self.model.actuator_ctrlrange[:, 1].copy()
+
+
+class BatchRabbitPhysics(RabbitPhysics):
+    """The per-step readers of ``RabbitPhysics`` over a ``mujoco.batch.Batch``: each returns
+    ``(num_envs,)`` arrays (a leg argument is one leg per simulation) from the batch's
+    bound ``qpos``, ``qvel``, ``sensordata``, ``xpos`` and ``actuator_force``, at the indices
+    the single env's physics looks up by name. Every reader copies: the bound arrays change
+    with the next batch call."""
+
+    def __init__(self, model: mujoco.MjModel, bound: dict[str, np.ndarray]):
+        super().__init__(model, mujoco.MjData(model))
+        self._b = bound
+        self._rows = np.arange(len(bound["qpos"]))
+
+    def hip_x(self):
+        return self._b["qpos"][:, self._qx].copy()
+
+    def hip_height(self):
+        return self._b["qpos"][:, self._qz].copy()
+
+    def hip_velocity(self):
+        v = self._b["qvel"]
+        return v[:, self._vx].copy(), v[:, self._vz].copy()
+
+    def torso_pitch(self):
+        return self._b["qpos"][:, self._qpitch].copy()
+
+    def torso_pitch_rate(self):
+        return self._b["qvel"][:, self._vpitch].copy()
+
+    def joint_angles(self):
+        q = self._b["qpos"]
+        return [q[:, i].copy() for i in self._q_joints]
+
+    def joint_rates(self):
+        v = self._b["qvel"]
+        return [v[:, i].copy() for i in self._v_joints]
+
+    def leg_joint_angles(self, leg):
+        legs = np.asarray(self._q_leg)[np.broadcast_to(leg, self._rows.shape)]  # (n, 2)
+        q = self._b["qpos"]
+        return q[self._rows, legs[:, 0]], q[self._rows, legs[:, 1]]
+
+    def joint_power(self):
+        torque = self._b["actuator_force"]
+        return np.abs(torque * self._b["qvel"][:, self._v_joints]).sum(axis=1)
+
+    def foot_touch(self, leg):
+        touch = np.asarray(self._touch)[np.broadcast_to(leg, self._rows.shape)]
+        return self._b["sensordata"][self._rows, touch] > 0.0
+
+    def lowest_knee_height(self):
+        xpos = self._b["xpos"]
+        return np.minimum(xpos[:, self._knee_bodies[0], 2], xpos[:, self._knee_bodies[1], 2])
