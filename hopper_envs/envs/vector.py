@@ -197,17 +197,15 @@ class BatchedVectorEnv(VectorEnv):
         first: dict[int, tuple] = {}
         if len(ids) == 0:
             return first
-        state = None if self.looped else self._view._batch_state()
+        ids = [int(i) for i in ids]
         for i in ids:
-            i = int(i)
             env = self.envs[i]
             first[i] = env.reset(seed=seeds[i], options=options)
             for name in _STATE_FIELDS:
                 self._bound[name][i] = getattr(env.data, name)
-            if state is not None:
-                state = with_row(state, i, env._batch_state())
-        if state is not None:
-            self._view._set_batch_state(state)
+        if not self.looped:
+            self._view._set_batch_state(with_rows(
+                self._view._batch_state(), ids, [self.envs[i]._batch_state() for i in ids]))
         if self._per_env_models:
             self.batch.set_models([e.model for e in self.envs])
         self.batch.forward(ids)  # derived fields and sensors, as the single env's mj_forward
@@ -253,7 +251,8 @@ class BatchedVectorEnv(VectorEnv):
         terms = view._reward_terms(clipped, healthy=~failed)
         terms = {k: v if np.ndim(v) else np.full(self.num_envs, v) for k, v in terms.items()}
         reward = sum(terms.values())
-        terminated = failed | np.broadcast_to(view._is_terminated(), (self.num_envs,))
+        ended = view._is_terminated()
+        terminated = failed | (ended if np.ndim(ended) else np.full(self.num_envs, ended))
         self._elapsed += 1
         truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps
                      else np.zeros(self.num_envs, dtype=bool))
@@ -403,7 +402,9 @@ def vector_env_class(env_class: type) -> type:
 
 def _obs_rows(columns: np.ndarray, num_envs: int) -> np.ndarray:
     """The ``(num_envs, dim)`` observation from a layout's ``(dim, num_envs)`` build."""
-    return np.ascontiguousarray(np.broadcast_to(columns, (columns.shape[0], num_envs)).T)
+    if columns.shape != (columns.shape[0], num_envs):  # an entry the same for all
+        columns = np.broadcast_to(columns, (columns.shape[0], num_envs))
+    return np.ascontiguousarray(columns.T)
 
 
 # -- stacking task state -------------------------------------------------------------------
@@ -425,22 +426,23 @@ def stack(values: list) -> Any:
     return np.array(values)
 
 
-def with_row(container: Any, i: int, value: Any) -> Any:
-    """``container`` (from ``stack``) with row ``i`` set to the single-env ``value``; the
-    arrays are copied, never written in place (the task logic may share them)."""
+def with_rows(container: Any, ids: list[int], values: list) -> Any:
+    """``container`` (from ``stack``) with rows ``ids`` set to the single-env ``values``;
+    the arrays are copied, never written in place (the task logic may share them)."""
     if isinstance(container, dict):
-        return {k: with_row(c, i, value[k]) for k, c in container.items()}
+        return {k: with_rows(c, ids, [v[k] for v in values]) for k, c in container.items()}
     if isinstance(container, tuple) and hasattr(container, "_fields"):
-        return type(container)(*(with_row(getattr(container, f), i, getattr(value, f))
+        return type(container)(*(with_rows(getattr(container, f), ids,
+                                           [getattr(v, f) for v in values])
                                  for f in container._fields))
     if dataclasses.is_dataclass(container):
         out = copy.copy(container)
         for f in dataclasses.fields(container):
-            setattr(out, f.name, with_row(getattr(container, f.name), i,
-                                          getattr(value, f.name)))
+            setattr(out, f.name, with_rows(getattr(container, f.name), ids,
+                                           [getattr(v, f.name) for v in values]))
         return out
     array = np.array(container)  # a copy
-    array[i] = value
+    array[ids] = values
     return array
 
 
