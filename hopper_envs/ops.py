@@ -9,8 +9,10 @@ bit for bit (``ARRAY.exp`` maps ``math.exp`` over the entries rather than callin
 ``np.exp``, whose SIMD kernels may round differently from the C library's).
 
 Rules for code written over ``ops``: use ``&`` and ``|`` on booleans (never ``and``, ``or``,
-``if``), ``ops.not_`` for negation and ``ops.where`` for selects; ``abs``, ``+``, ``*``,
-comparisons and ``x + flag`` (a count) work on both types as they are. ``round`` rounds
+``if``), ``b ^ True`` for negation (``not`` fails on arrays, ``~`` on Python bools),
+``flag * 1.0`` for a 0/1 float and ``ops.where`` for selects; ``abs``, ``+``, ``*``,
+comparisons and ``x + flag`` (a count) work on both types as they are. Each ``ops`` call
+costs the single env a Python call, so the hot paths use the operators where they can. ``round`` rounds
 half to even in both (Python's ``round`` and ``np.round``).
 """
 
@@ -26,17 +28,13 @@ def _scalar_where(condition, if_true, if_false):
     return if_true if condition else if_false
 
 
-def _scalar_not(condition):
-    return not condition
-
-
 def _array_exp(x: np.ndarray) -> np.ndarray:
     return np.fromiter(map(math.exp, x.tolist()), dtype=np.float64, count=len(x))
 
 
 #: one simulation: Python floats and bools
-SCALAR = SimpleNamespace(where=_scalar_where, not_=_scalar_not, exp=math.exp,
+SCALAR = SimpleNamespace(where=_scalar_where, exp=math.exp,
                          minimum=min, round=round, name="scalar")
 #: a batch: numpy arrays of shape (num_envs,)
-ARRAY = SimpleNamespace(where=np.where, not_=np.logical_not, exp=_array_exp,
+ARRAY = SimpleNamespace(where=np.where, exp=_array_exp,
                         minimum=np.minimum, round=np.round, name="array")

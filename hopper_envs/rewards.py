@@ -22,14 +22,17 @@ def gaussian_tracking(error: float, tolerance: float, ops=SCALAR) -> float:
     return ops.exp(-ratio * ratio)
 
 
-def reward_alive(healthy: bool, ops=SCALAR) -> float:
-    """1 while the robot is healthy, 0 on the step it stops being so."""
-    return ops.where(healthy, 1.0, 0.0)
+def reward_alive(healthy: bool) -> float:
+    """1 while the robot is healthy, 0 on the step it stops being so (a batch's bool array
+    gives one value per simulation)."""
+    return healthy * 1.0
 
 
 def cost_ctrl(action: Sequence[float]) -> float:
     """Squared norm of the (clipped, normalised) action; weight it negatively. A batch's
     ``(num_envs, nu)`` array gives one norm per row, summed in the same order."""
+    if type(action) is tuple:  # one env's clipped action (the per-step hot path)
+        return sum([a * a for a in action])
     if isinstance(action, np.ndarray) and action.ndim == 2:
         total = action[:, 0] * action[:, 0]
         for j in range(1, action.shape[1]):

@@ -253,12 +253,9 @@ class HopperEnvBase(MujocoEnv):
             raise ValueError(
                 f"action has shape {array.shape}, expected {self._action_shape}")
         values = array.tolist()
-        clipped = []
-        for v in values:
-            if not math.isfinite(v):
-                raise ValueError(f"action must be finite, got {values}")
-            clipped.append(-1.0 if v < -1.0 else 1.0 if v > 1.0 else v)
-        return tuple(clipped)
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"action must be finite, got {values}")
+        return tuple([-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in values])
 
     def _divergence(self) -> str:
         """Describe a diverged step.

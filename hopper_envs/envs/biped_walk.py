@@ -351,14 +351,14 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
         ops, w = self._ops, self._weights
-        healthy = healthy & ops.not_(self._fallen | self._stalled)
+        healthy = healthy & ((self._fallen | self._stalled) ^ True)
         error = self._speed_average - self.command["target_speed"]
         return {
             "speed": w["speed"] * rewards.gaussian_tracking(error, self._speed_tolerance, ops),
             "upright": w["upright"] * rewards.gaussian_tracking(self._pitch,
                                                                 self._pitch_tolerance, ops),
             "torque": -w["torque"] * rewards.cost_ctrl(action),
-            "alive": w["alive"] * rewards.reward_alive(healthy, ops),
+            "alive": w["alive"] * rewards.reward_alive(healthy),
         }
 
     def _is_terminated(self) -> bool:

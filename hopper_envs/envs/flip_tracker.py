@@ -75,25 +75,24 @@ class FlipTracker:
                apex_event: bool, ops=SCALAR) -> float:
         """Advance one control step; return the increase of ``progress`` (rad). (A vector
         env's tracker holds arrays and advances them with ``ops=hopper_envs.ops.ARRAY``.)"""
-        rate = abs(pitch_rate)
-        self.peak_pitch_rate = ops.where(rate > self.peak_pitch_rate, rate,
-                                         self.peak_pitch_rate)
-        self.takeoff_pitch = ops.where(in_flight & ops.not_(self.in_flight), pitch,
-                                       self.takeoff_pitch)  # lift-off
-        self.flight_rotation = ops.where(in_flight, pitch - self.takeoff_pitch,
-                                         self.flight_rotation)
+        where, rate = ops.where, abs(pitch_rate)
+        self.peak_pitch_rate = where(rate > self.peak_pitch_rate, rate, self.peak_pitch_rate)
+        self.takeoff_pitch = where(in_flight & (self.in_flight ^ True), pitch,
+                                   self.takeoff_pitch)  # lift-off
+        self.flight_rotation = where(in_flight, pitch - self.takeoff_pitch,
+                                     self.flight_rotation)
         improved = in_flight & (self.flight_rotation > self.max_rotation)
         before = ops.minimum(self.max_rotation, TWO_PI)
-        self.max_rotation = ops.where(improved, self.flight_rotation, self.max_rotation)
-        gained = ops.where(improved, ops.minimum(self.max_rotation, TWO_PI) - before, 0.0)
+        self.max_rotation = where(improved, self.flight_rotation, self.max_rotation)
+        gained = where(improved, ops.minimum(self.max_rotation, TWO_PI) - before, 0.0)
         # touchdown after a flip
-        landing = (ops.not_(in_flight) & self.in_flight & (self.landing_state == PENDING)
+        landing = ((in_flight ^ True) & self.in_flight & (self.landing_state == PENDING)
                    & (self.flight_rotation >= self.min_rotation))
         error = upright_error(pitch, ops)
         self.landing_event = landing
-        self.landing_error = ops.where(landing, error, self.landing_error)
-        self.landing_state = ops.where(
-            landing, ops.where(abs(error) <= self.landing_tolerance, UPRIGHT, OFF),
+        self.landing_error = where(landing, error, self.landing_error)
+        self.landing_state = where(
+            landing, where(abs(error) <= self.landing_tolerance, UPRIGHT, OFF),
             self.landing_state)
         self.hops_after_landing = self.hops_after_landing + (
             apex_event & (self.landing_state == UPRIGHT))

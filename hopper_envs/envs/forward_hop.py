@@ -260,7 +260,7 @@ class ForwardHopEnv(TailedHopperEnv):
             body_pitch_rate=planar.body_pitch_rate, hip_angle=planar.hip_angle,
             hip_rate=planar.hip_rate, leg_deflection=s.leg_deflection, leg_rate=s.leg_rate,
             tail_angle=s.tail_angle, tail_rate=s.tail_rate,
-            foot_contact=self._ops.where(s.foot_contact, 1.0, 0.0),
+            foot_contact=s.foot_contact * 1.0,
             stance_duration=self.stance_estimate, target_speed=self.command["target_speed"])
 
     def is_fallen(self) -> bool:
@@ -275,14 +275,14 @@ class ForwardHopEnv(TailedHopperEnv):
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
         ops, w = self._ops, self._weights
-        healthy = healthy & ops.not_(self.is_fallen())
+        healthy = healthy & (self.is_fallen() ^ True)
         speed_error = self._speed_average - self.command["target_speed"]
         return {
             "speed": w["speed"] * rewards.gaussian_tracking(speed_error, self._speed_tolerance,
                                                             ops),
             "upright": w["upright"] * rewards.gaussian_tracking(self._planar.body_pitch,
                                                                 self._pitch_tolerance, ops),
-            "alive": w["alive"] * rewards.reward_alive(healthy, ops),
+            "alive": w["alive"] * rewards.reward_alive(healthy),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
         }
 

@@ -238,7 +238,7 @@ class FrontFlipEnv(TailedHopperEnv):
         planar = self._planar = self.physics.planar_state()
         if not start:
             self._gained = self._flip.update(planar.body_pitch, planar.body_pitch_rate,
-                                             self._ops.not_(self._hop.foot_contact),
+                                             (self._hop.foot_contact ^ True),
                                              self._hops.apex_event, self._ops)
         self._upright_error = upright_error(planar.body_pitch, self._ops)
         self._fallen = self._check_fallen()
@@ -254,9 +254,9 @@ class FrontFlipEnv(TailedHopperEnv):
             leg_deflection=s.leg_deflection, leg_rate=s.leg_rate, tail_angle=s.tail_angle,
             tail_rate=s.tail_rate, tail_retraction=p.tail_retraction(),
             tail_retraction_rate=p.tail_retraction_rate(),
-            foot_contact=ops.where(s.foot_contact, 1.0, 0.0), flip_angle=flip.flight_rotation,
+            foot_contact=s.foot_contact * 1.0, flip_angle=flip.flight_rotation,
             apex_estimate=self._apex,
-            landed_upright=ops.where(flip.landing_state == UPRIGHT, 1.0, 0.0),
+            landed_upright=(flip.landing_state == UPRIGHT) * 1.0,
             hops_after_landing=ops.minimum(flip.hops_after_landing, flip.hops_needed) * 1.0)
 
     def is_fallen(self) -> bool:
@@ -271,7 +271,7 @@ class FrontFlipEnv(TailedHopperEnv):
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
         ops, w, flip = self._ops, self._weights, self._flip
-        healthy = healthy & ops.not_(self._fallen)
+        healthy = healthy & (self._fallen ^ True)
         landing = ops.where(flip.landing_event, rewards.gaussian_tracking(
             flip.landing_error, self._landing_tolerance, ops), 0.0)
         hop = ops.where(self._hops.apex_event & (flip.landing_state == UPRIGHT)
@@ -280,7 +280,7 @@ class FrontFlipEnv(TailedHopperEnv):
             "rotation": w["rotation"] * self._gained,
             "landing": w["landing"] * landing,
             "hops": w["hops"] * hop,
-            "alive": w["alive"] * rewards.reward_alive(healthy, ops),
+            "alive": w["alive"] * rewards.reward_alive(healthy),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
         }
 

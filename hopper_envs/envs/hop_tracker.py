@@ -81,18 +81,19 @@ def advance_hops(was_flight, z_prev, z_dot_prev, hop_count, last_apex, stance_du
     Returns ``(hop_count, last_apex, apex_event, touchdown_event, liftoff_event,
     stance_duration, max_compression, stance_start)`` after the step.
     """
-    flight = ops.not_(in_contact)
+    where = ops.where
+    flight = in_contact ^ True
     touchdown = was_flight & in_contact
-    liftoff = ops.not_(was_flight) & flight
+    liftoff = (was_flight ^ True) & flight
     apex = was_flight & flight & (z_dot_prev > 0.0) & (0.0 >= z_dot)
     # ballistic interpolation from the previous sample (control steps are 2 ms)
-    last_apex = ops.where(apex, z_prev + z_dot_prev * z_dot_prev / (2.0 * gravity)
-                          - standing_height, last_apex)
+    last_apex = where(apex, z_prev + z_dot_prev * z_dot_prev / (2.0 * gravity)
+                      - standing_height, last_apex)
     hop_count = hop_count + apex
-    stance_start = ops.where(touchdown, time, stance_start)
-    max_compression = ops.where(touchdown, 0.0, max_compression)
-    max_compression = ops.where(in_contact & (-leg_deflection > max_compression),
-                                -leg_deflection, max_compression)
-    stance_duration = ops.where(liftoff, time - stance_start, stance_duration)
+    stance_start = where(touchdown, time, stance_start)
+    max_compression = where(touchdown, 0.0, max_compression)
+    max_compression = where(in_contact & (-leg_deflection > max_compression),
+                            -leg_deflection, max_compression)
+    stance_duration = where(liftoff, time - stance_start, stance_duration)
     return (hop_count, last_apex, apex, touchdown, liftoff, stance_duration, max_compression,
             stance_start)

@@ -157,7 +157,7 @@ class VerticalHopEnv(TailedHopperEnv):
         return _OBSERVATION.build(
             torso_height=s.torso_height, torso_z_velocity=s.torso_z_velocity,
             leg_deflection=s.leg_deflection, leg_rate=s.leg_rate, tail_angle=s.tail_angle,
-            tail_rate=s.tail_rate, foot_contact=self._ops.where(s.foot_contact, 1.0, 0.0),
+            tail_rate=s.tail_rate, foot_contact=s.foot_contact * 1.0,
             apex_estimate=self._apex, target_height=self.command["target_height"])
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
@@ -165,7 +165,7 @@ class VerticalHopEnv(TailedHopperEnv):
         return {
             "apex": ops.where(healthy, self._apex_weight * rewards.gaussian_tracking(
                 error, self._apex_tolerance, ops), 0.0),
-            "alive": self._healthy_reward * rewards.reward_alive(healthy, ops),
+            "alive": self._healthy_reward * rewards.reward_alive(healthy),
             "ctrl": -self._ctrl_cost_weight * rewards.cost_ctrl(action),
         }
 
