@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 
@@ -320,8 +319,8 @@ def main(argv=None) -> int:
               "learned policy (s) | learned / baseline |\n|---|---|---|---|")
         for env_id, t in timings.items():
             ratio = (f"{t['learned'] / t['baseline']:.2f}" if len(t) == 2 else "-")
-            print(f"| {env_id.split('/')[-1]} | {t.get('baseline', math.nan):.1f} | "
-                  f"{t.get('learned', math.nan):.1f} | {ratio} |")
+            cells = [f"{t[k]:.1f}" if k in t else "-" for k in ("baseline", "learned")]
+            print(f"| {env_id.split('/')[-1]} | {cells[0]} | {cells[1]} | {ratio} |")
         results["eval_seconds"] = timings
     if args.json:
         with open(args.json, "w") as f:

@@ -160,6 +160,20 @@ def test_eval_rejects_unknown_policy_and_env():
 def test_bench_prints_every_env_and_gymnasium_hopper():
     done = _eval("bench", "--steps", "200", "--repeats", "1", "--no-policy")
     assert "VerticalHop-v0" in done.stdout and "Hopper-v5" in done.stdout
+    assert "| env (vector) |" in done.stdout and "native 64" in done.stdout
+
+
+def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
+    out = tmp_path / "bench.json"
+    _eval("bench", "--env", "hopper_envs/VerticalHop-v0", "--steps", "100", "--repeats",
+          "1", "--ppo-steps", "64", "--eval-episodes", "1", "--json", str(out))
+    results = json.loads(out.read_text())
+    vector = results["vector"]["hopper_envs/VerticalHop-v0"]
+    for key in ("native 64", "async 16", "residual 64", "ppo dummy", "ppo native",
+                "ppo native 64"):
+        assert vector[key] > 0, key
+    assert set(results["eval_seconds"]["hopper_envs/VerticalHop-v0"]) == {"baseline",
+                                                                         "learned"}
 
 
 def test_gif_recorder_writes_a_small_animated_gif(tmp_path):
