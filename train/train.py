@@ -208,9 +208,9 @@ def main(argv=None) -> Path:
         config = load_hyperparams(args.algo, args.env, args.residual)
         if args.timesteps is not None:
             config["n_timesteps"] = args.timesteps
-        for name in ("n_envs", "n_steps", "batch_size"):
-            if getattr(args, name) is not None:
-                config[name] = getattr(args, name)
+        for key in ("n_envs", "n_steps", "batch_size"):
+            if getattr(args, key) is not None:
+                config[key] = getattr(args, key)
         name = args.run_name or "{}__{}{}__{}__{}".format(
             args.env.split("/")[-1], args.algo, "_residual" if args.residual else "",
             args.seed, time.strftime("%Y%m%d-%H%M%S"))

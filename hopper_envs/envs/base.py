@@ -140,9 +140,7 @@ class HopperEnvBase(MujocoEnv):
         default_camera_config: dict[str, float] | None = None,
         actuator_limits: dict[str, float] | None = None,
     ):
-        if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) \
-                or frame_skip < 1:
-            raise ValueError(f"frame_skip must be a positive integer, got {frame_skip!r}")
+        check_positive_int("frame_skip", frame_skip)
         check_nonnegative("reset_noise_scale", reset_noise_scale)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -267,18 +265,13 @@ class HopperEnvBase(MujocoEnv):
         integrates the step it reset in, so from t = 0 the clock alone cannot tell: the
         first control step of an episode also compares MuJoCo's warning counters.)
         """
-        return ("MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc); "
-                f"warnings: {self._warning_summary()}")
+        return divergence_message(self.data.warning.number)
 
     def _bad_state_warnings(self) -> int:
         number = self.data.warning.number
         return int(number[mujoco.mjtWarning.mjWARN_BADQACC]
                    + number[mujoco.mjtWarning.mjWARN_BADQPOS]
                    + number[mujoco.mjtWarning.mjWARN_BADQVEL])
-
-    def _warning_summary(self) -> dict[str, int]:
-        numbers = self.data.warning.number
-        return {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(numbers) if n}
 
     # -- reset ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -429,6 +422,32 @@ class ScalarCommandMixin:
         value = check_command_value(self.command_name, options[self.command_name], low, high,
                                     f"(the env's {self.command_name}_range)")
         return {self.command_name: value}
+
+
+def divergence_message(warning_numbers) -> str:
+    """``info["physics_error"]`` of a diverged step, from MuJoCo's warning counters (one
+    per ``mjtWarning``)."""
+    summary = {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(warning_numbers) if n}
+    return ("MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc); "
+            f"warnings: {summary}")
+
+
+def check_positive_int(name: str, value, allow_none: bool = False) -> None:
+    """Validate a positive integer argument (or None, with ``allow_none``); raise
+    ``ValueError`` naming it."""
+    if value is None and allow_none:
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name} must be a positive integer{' or None' if allow_none else ''}"
+                         f", got {value!r}")
+
+
+def check_bool_mask(name: str, mask, n: int) -> np.ndarray:
+    """A ``(n,)`` bool array argument, as an array; else ``ValueError`` naming it."""
+    mask = np.asarray(mask)
+    if mask.shape != (n,) or mask.dtype != bool:
+        raise ValueError(f"{name} must be a bool array of shape ({n},), got {mask!r}")
+    return mask
 
 
 def check_reset_options(options: dict | None, accepted: list[str]) -> dict:

@@ -39,7 +39,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from hopper_envs.envs.base import HopperEnvBase
+from hopper_envs.envs.base import (HopperEnvBase, check_bool_mask, check_positive_int,
+                                   divergence_message)
 from hopper_envs.ops import ARRAY
 
 #: the MjData state fields a sub-env's reset copies into the batch
@@ -70,21 +71,11 @@ class BatchedVectorEnv(VectorEnv):
 
     def __init__(self, env_class: type, num_envs: int, max_episode_steps: int | None = None,
                  nthread: int | None = None, looped: bool | None = None, **kwargs):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
-                or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        if max_episode_steps is not None and (
-                isinstance(max_episode_steps, bool)
-                or not isinstance(max_episode_steps, (int, np.integer))
-                or max_episode_steps < 1):
-            raise ValueError(
-                f"max_episode_steps must be a positive integer or None, got "
-                f"{max_episode_steps!r}")
+        check_positive_int("num_envs", num_envs)
+        check_positive_int("max_episode_steps", max_episode_steps, allow_none=True)
+        check_positive_int("nthread", nthread, allow_none=True)
         if nthread is None:
             nthread = min(int(num_envs), os.cpu_count() or 1)
-        if isinstance(nthread, bool) or not isinstance(nthread, (int, np.integer)) \
-                or nthread < 1:
-            raise ValueError(f"nthread must be a positive integer or None, got {nthread!r}")
         if kwargs.get("render_mode") is not None:
             raise ValueError(
                 f"render_mode={kwargs['render_mode']!r}: a native vector env does not render;"
@@ -134,11 +125,7 @@ class BatchedVectorEnv(VectorEnv):
         the others stand still, returning their last observation with reward 0 and no
         flags, their state and info not meaningful until they are reset. An evaluation
         that runs one episode per sub-env stops the finished ones with it."""
-        mask = np.asarray(mask)
-        if mask.shape != (self.num_envs,) or mask.dtype != bool:
-            raise ValueError(f"mask must be a bool array of shape ({self.num_envs},), "
-                             f"got {mask!r}")
-        self._active = mask.copy()
+        self._active = check_bool_mask("mask", mask, self.num_envs).copy()
 
     @property
     def active(self) -> np.ndarray:
@@ -161,11 +148,8 @@ class BatchedVectorEnv(VectorEnv):
         if mask is None:
             ids = np.arange(self.num_envs)
         else:
-            mask = np.asarray(mask)
-            if mask.shape != (self.num_envs,) or mask.dtype != bool:
-                raise ValueError(f"options['reset_mask'] must be a bool array of shape "
-                                 f"({self.num_envs},), got {mask!r}")
-            ids = np.flatnonzero(mask)
+            ids = np.flatnonzero(check_bool_mask("options['reset_mask']", mask,
+                                                 self.num_envs))
         if seed is None:
             seeds = [None] * self.num_envs
         elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
@@ -248,34 +232,33 @@ class BatchedVectorEnv(VectorEnv):
         observation = _obs_rows(view._get_obs(), self.num_envs)
         if failed.any():
             observation[failed] = self._obs[failed]
+        if any_idle:
+            observation[idle] = self._obs[idle]
         terms = view._reward_terms(clipped, healthy=~failed)
-        terms = {k: v if np.ndim(v) else np.full(self.num_envs, v) for k, v in terms.items()}
+        terms = {k: np.where(stepping, v, 0.0) for k, v in terms.items()}
         reward = sum(terms.values())
         ended = view._is_terminated()
-        terminated = failed | (ended if np.ndim(ended) else np.full(self.num_envs, ended))
-        self._elapsed += 1
-        truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps
-                     else np.zeros(self.num_envs, dtype=bool))
-        if any_reset:
-            reward = np.where(resetting, 0.0, reward)
-            terms = {k: np.where(resetting, 0.0, v) for k, v in terms.items()}
-            terminated = terminated & stepping
-            self._elapsed[resetting] = 0
-            truncated = truncated & stepping
-        ended = terminated | truncated
-        if any_idle:
-            observation[idle], reward = self._obs[idle], np.where(idle, 0.0, reward)
-            terminated, truncated = terminated & ~idle, truncated & ~idle
-            self._elapsed[idle] -= 1
-            ended = np.where(idle, self._autoreset, ended)
+        terminated, truncated = self._end_flags(failed | ended, stepping)
         info = self._info(view._task_info(),
                           {f"reward_{k}": v for k, v in terms.items()}, errors)
         self._obs = observation
-        self._autoreset = ended
         return (observation.copy(), np.asarray(reward, dtype=np.float64), terminated,
                 truncated, info)
 
-    def _validate(self, actions) -> np.ndarray:
+    def _end_flags(self, terminated: np.ndarray, stepping: np.ndarray):
+        """The step's ``(terminated, truncated)``, only where a sub-env stepped (the rows
+        reset this step and the inactive ones have neither), with the episode step counts
+        of the time limit and the next step's autoresets."""
+        self._elapsed[stepping] += 1
+        self._elapsed[self._autoreset & self._active] = 0  # reset in this step
+        terminated = terminated & stepping
+        truncated = (stepping & (self._elapsed >= self.max_episode_steps)
+                     if self.max_episode_steps else np.zeros(self.num_envs, dtype=bool))
+        self._autoreset = np.where(self._active, terminated | truncated, self._autoreset)
+        return terminated, truncated
+
+    def _validate(self, actions) -> tuple[np.ndarray, np.ndarray]:
+        """The actions as float64 ``(num_envs, nu)``, and clipped to [-1, 1]."""
         shape = (self.num_envs, self._nu)
         try:
             array = np.asarray(actions, dtype=np.float64)
@@ -294,7 +277,6 @@ class BatchedVectorEnv(VectorEnv):
         back into the single env and its ``_end_step``."""
         n, bound = self.num_envs, self._bound
         resetting = self._autoreset & self._active
-        idle = ~self._active
         stepping = np.flatnonzero(~self._autoreset & self._active)
         begun = {}
         for i in stepping:
@@ -319,22 +301,14 @@ class BatchedVectorEnv(VectorEnv):
             if i in failed:
                 terminated[i] = True
                 self._infos[i] = {**self._infos[i], "physics_error": failed[i]}
-        self._elapsed += 1
-        truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps
-                     else np.zeros(n, dtype=bool))
         if resetting.any():
             for i, (first, info) in self._reset_ids(np.flatnonzero(resetting),
                                                     [None] * n, None).items():
                 obs[i], self._infos[i] = first, info
-            self._elapsed[resetting] = 0
-            truncated &= ~resetting
-        ended = terminated | truncated
-        if idle.any():
-            truncated &= ~idle
-            self._elapsed[idle] -= 1
-            ended = np.where(idle, self._autoreset, ended)
+        mask = np.zeros(n, dtype=bool)
+        mask[stepping] = True
+        terminated, truncated = self._end_flags(terminated, mask)
         self._obs = obs
-        self._autoreset = ended
         return obs.copy(), reward, terminated, truncated, self._stack_infos(self._infos)
 
     def _stack_infos(self, infos: list[dict | None]) -> dict[str, Any]:
@@ -360,10 +334,7 @@ class BatchedVectorEnv(VectorEnv):
         return self.batch.warning[:, _BAD_STATE, 1].sum(axis=1)
 
     def _divergence(self, sim: int) -> str:
-        numbers = self.batch.warning[sim, :, 1]
-        summary = {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(numbers) if n}
-        return ("MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc); "
-                f"warnings: {summary}")
+        return divergence_message(self.batch.warning[sim, :, 1])
 
     def _info(self, task: dict[str, Any], rewards: dict[str, Any],
               errors: np.ndarray) -> dict[str, Any]:

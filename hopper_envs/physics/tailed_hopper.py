@@ -325,17 +325,14 @@ class BatchTailedHopperPhysics(TailedHopperPhysics):
         return rows[:, adr].copy() if adr >= 0 else np.zeros(len(rows))
 
     def hop_state(self) -> HopState:
-        q, v = self._qpos_rows, self._qvel_rows
-        return HopState(q[:, self._q_rootz].copy(), v[:, self._v_rootz].copy(),
-                        q[:, self._q_leg].copy(), v[:, self._v_leg].copy(),
-                        q[:, self._q_tail].copy(), v[:, self._v_tail].copy(),
-                        self._sensor_rows[:, self._touch] > 0.0)
+        q, v = self._q, self._v
+        return HopState(q(self._q_rootz), v(self._v_rootz), q(self._q_leg), v(self._v_leg),
+                        q(self._q_tail), v(self._v_tail), self._sensor_rows[:, self._touch] > 0.0)
 
     def planar_state(self) -> PlanarState:
-        q, v = self._qpos_rows, self._qvel_rows
-        return PlanarState(v[:, self._v_rootx].copy(), q[:, self._q_rooty].copy(),
-                           v[:, self._v_rooty].copy(), q[:, self._q_hip].copy(),
-                           v[:, self._v_hip].copy())
+        q, v = self._q, self._v
+        return PlanarState(v(self._v_rootx), q(self._q_rooty), v(self._v_rooty),
+                           q(self._q_hip), v(self._v_hip))
 
     def _q(self, adr: int) -> np.ndarray:  # the single-joint readers, per simulation
         return self._column(self._qpos_rows, adr)
