@@ -30,6 +30,9 @@ table gives env steps/s, also as a ratio to the same raw single-thread limit:
 
 and, per task, the seconds of ``python -m eval``'s 20 episodes of a shipped learned policy
 against the baseline's (``--eval-episodes``).
+
+``--rllib`` adds PPO end to end on Ray RLlib (``train/rllib.py``) with 1 and 2 env runners
+against SB3's PPO on the native vector env, in the same run (needs the ``rllib`` extra).
 """
 
 from __future__ import annotations
@@ -262,6 +265,26 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     return out
 
 
+def bench_rllib(env_ids, steps: int) -> dict:
+    """PPO env steps/s: SB3 on the native vector env (the env's ppo.yml block) and RLlib
+    with 1 and 2 env runners (its rllib_ppo.yml block), each for ``steps`` steps, in one
+    local Ray cluster."""
+    from train import rllib
+
+    out = {}
+    for env_id in env_ids:
+        out[env_id] = {"sb3 native": 1.0 / time_ppo(env_id, "native", steps)}
+        for runners in (1, 2):
+            out[env_id][f"rllib {runners}"] = 1.0 / rllib.time_ppo(env_id, runners, steps)
+    columns = ("sb3 native", "rllib 1", "rllib 2")
+    print("\n| env (PPO, env steps/s) | SB3, native vector env | RLlib, 1 env runner | "
+          "RLlib, 2 env runners |\n|---|---|---|---|")
+    for env_id, r in out.items():
+        print(f"| {env_id.split('/')[-1]} | " + " | ".join(f"{r[c]:,.0f}" for c in columns)
+              + " |")
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m eval bench", description=__doc__.split("\n")[0])
     p.add_argument("--env", action="append", default=None, help="env id (repeatable)")
@@ -275,6 +298,9 @@ def main(argv=None) -> int:
                    help="skip the vector-env table")
     p.add_argument("--eval-episodes", type=int, default=20,
                    help="episodes of the evaluation timing (0: skip it)")
+    p.add_argument("--rllib", action="store_true",
+                   help="also time RLlib PPO with 1 and 2 env runners against SB3 PPO on the "
+                        "native vector env (needs the rllib extra)")
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
     if args.steps < 10 or args.repeats < 1:
@@ -322,6 +348,8 @@ def main(argv=None) -> int:
             cells = [f"{t[k]:.1f}" if k in t else "-" for k in ("baseline", "learned")]
             print(f"| {env_id.split('/')[-1]} | {cells[0]} | {cells[1]} | {ratio} |")
         results["eval_seconds"] = timings
+    if args.rllib:
+        results["rllib"] = bench_rllib(args.env or hopper_envs.ENV_IDS, args.ppo_steps)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

@@ -103,7 +103,8 @@ class LoadedPolicy:
 
 def load_policy(path: str | Path, subdir: str = "final") -> LoadedPolicy:
     """Load a run folder (its ``final`` model by default), a model folder inside one
-    (``best``, ``checkpoints/step_N``) or a ``model.zip`` anywhere in it.
+    (``best``, ``checkpoints/step_N``) or a ``model.zip`` anywhere in it; a run of
+    ``--engine rllib`` loads through ``train.rllib.load_policy``.
 
     Raises ``FileNotFoundError`` when ``path`` is none of these and ``ValueError`` when the
     model or its normalisation statistics do not load (e.g. a truncated file); both name
@@ -119,6 +120,11 @@ def load_policy(path: str | Path, subdir: str = "final") -> LoadedPolicy:
         what = "no run.json in it or the folders above" if path.exists() else "no such file"
         raise FileNotFoundError(f"policy={str(path)!r}: not a run folder, a model folder or "
                                 f"a model .zip of one ({what})")
+    meta = json.loads((run_dir / "run.json").read_text())
+    if meta.get("engine", "sb3") == "rllib":
+        from train import rllib
+
+        return rllib.load_policy(path, run_dir, meta, subdir)
     if path.is_dir():
         folder = path / subdir if path.resolve() == run_dir and (path / subdir).is_dir() \
             else path
@@ -128,7 +134,6 @@ def load_policy(path: str | Path, subdir: str = "final") -> LoadedPolicy:
         folder, zip_file = path.parent, path
     if zip_file is None:
         raise FileNotFoundError(f"policy={str(path)!r}: no model.zip in {folder}")
-    meta = json.loads((run_dir / "run.json").read_text())
     algo = {"ppo": PPO, "sac": SAC}[meta["algo"]]
     try:
         model = algo.load(zip_file, device="cpu")

@@ -7,7 +7,13 @@ A run folder holds::
     command.txt         the exact command line
     checkpoints/step_<N>/{model.zip, vecnormalize.pkl[, replay_buffer.pkl], COMPLETE}
     best/{model.zip, vecnormalize.pkl}   final/{model.zip, vecnormalize.pkl}
+    learning_curve.json task metrics on the same evaluation episodes through training
     evaluations.npz     EvalCallback learning curve;  tb/  TensorBoard logs
+
+A run of ``--engine rllib`` (``run.json``'s ``engine``) has the same files but for the
+models: its ``checkpoints/step_<N>/`` (with ``COMPLETE``) and ``final/`` are RLlib's own
+checkpoints (``Algorithm.save_to_path``), and it has no ``best/``, ``evaluations.npz`` or
+``tb/``.
 
 A checkpoint is written into a hidden temporary folder and renamed into place once
 complete, and only folders with a ``COMPLETE`` marker are ever resumed from. Loading a
@@ -20,26 +26,42 @@ import json
 import os
 import shutil
 from pathlib import Path
+from typing import Callable
 
 COMPLETE = "COMPLETE"
 
 
 def write_checkpoint(folder: Path, step: int, model, vec_normalize, replay_buffer: bool) -> Path:
-    """Write a complete checkpoint atomically; return its folder."""
+    """Write a complete SB3 checkpoint atomically; return its folder."""
+    def save(tmp: Path) -> None:
+        model.save(tmp / "model.zip")
+        if vec_normalize is not None:
+            vec_normalize.save(str(tmp / "vecnormalize.pkl"))
+        if replay_buffer:
+            model.save_replay_buffer(tmp / "replay_buffer.pkl")
+
+    return write_checkpoint_with(folder, step, save)
+
+
+def write_checkpoint_with(folder: Path, step: int, save: Callable[[Path], None]) -> Path:
+    """``save(tmp)`` writes the checkpoint of step ``step`` into an empty temporary folder,
+    which becomes ``folder/step_<step>`` with its ``COMPLETE`` marker once ``save`` returns
+    (any engine's checkpoint: SB3's files, RLlib's ``save_to_path``)."""
     folder.mkdir(parents=True, exist_ok=True)
     final = folder / f"step_{step:010d}"
     tmp = folder / f".tmp_step_{step:010d}"
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir()
-    model.save(tmp / "model.zip")
-    if vec_normalize is not None:
-        vec_normalize.save(str(tmp / "vecnormalize.pkl"))
-    if replay_buffer:
-        model.save_replay_buffer(tmp / "replay_buffer.pkl")
+    save(tmp)
     (tmp / COMPLETE).write_text(json.dumps({"num_timesteps": int(step)}))
     shutil.rmtree(final, ignore_errors=True)
     os.replace(tmp, final)
     return final
+
+
+def checkpoint_step(checkpoint: Path) -> int:
+    """The env steps of a complete checkpoint folder (its ``COMPLETE`` marker)."""
+    return int(json.loads((Path(checkpoint) / COMPLETE).read_text())["num_timesteps"])
 
 
 def complete_checkpoints(run_dir: Path) -> list[Path]:

@@ -65,6 +65,10 @@ class Args:
     verbose: int = 0
     threads: int = 1
     vec: str | None = None
+    engine: str = "sb3"
+    num_env_runners: int | None = None
+    num_envs_per_runner: int | None = None
+    address: str | None = None
 
 
 def parse_args(argv=None) -> Args:
@@ -96,6 +100,18 @@ def parse_args(argv=None) -> Args:
                         "subproc (SB3's, of single envs); all give the same episodes and "
                         "so the same run. Default: native from 16 envs, where it is "
                         "faster, else dummy")
+    ray = p.add_argument_group("--engine rllib (train/rllib.py; needs the rllib extra)")
+    p.add_argument("--engine", choices=["sb3", "rllib"], default="sb3",
+                   help="sb3 (stable-baselines3, this machine) or rllib (Ray RLlib, a Ray "
+                        "cluster: PPO only)")
+    ray.add_argument("--num-env-runners", type=int, default=None,
+                     help="RLlib env runners, one CPU each (default: the block's)")
+    ray.add_argument("--num-envs-per-runner", type=int, default=None,
+                     help="sub-envs of each runner's native vector env (default: the "
+                          "block's)")
+    ray.add_argument("--address", default=None,
+                     help="Ray cluster to join: auto (the one `ray start` began here) or "
+                          "HOST:PORT; default: start a local one")
     ns = p.parse_args(argv)
     args = Args(**vars(ns))
     for name in ("timesteps", "n_envs", "n_steps", "batch_size", "checkpoint_freq",
@@ -105,6 +121,10 @@ def parse_args(argv=None) -> Args:
             p.error(f"--{name.replace('_', '-')} must be >= 1, got {value}")
     if args.n_steps is not None and args.algo != "ppo":
         p.error("--n-steps is PPO's (SAC has no rollouts)")
+    if args.engine == "sb3":
+        for flag in ("num_env_runners", "num_envs_per_runner", "address"):
+            if getattr(args, flag) is not None:
+                p.error(f"--{flag.replace('_', '-')} is for --engine rllib")
     return args
 
 
@@ -187,6 +207,10 @@ def _load_newest_checkpoint(run_dir: Path, algo_cls, venv, normalize: dict | Non
 def main(argv=None) -> Path:
     args = parse_args(argv)
     torch.set_num_threads(args.threads)
+    if args.engine == "rllib":
+        from train import rllib
+
+        return rllib.main(args, argv)
     algo_cls = {"ppo": PPO, "sac": SAC}[args.algo]
     try:  # checked before a run folder is written
         native = has_native(args.env)
@@ -199,6 +223,9 @@ def main(argv=None) -> Path:
         run_dir = Path(args.resume)
         _check_run_folder(run_dir)
         saved = yaml.safe_load((run_dir / "args.yml").read_text())
+        if saved.get("engine", "sb3") != "sb3":
+            raise _resume_error(run_dir, f"a run of --engine {saved['engine']}; resume it "
+                                         f"with --engine {saved['engine']}")
         if (saved["env"], saved["algo"], saved["residual"]) != (args.env, args.algo,
                                                                 args.residual):
             raise SystemExit(f"--resume {run_dir}: run was {saved['env']} {saved['algo']} "
@@ -332,18 +359,16 @@ class TaskMetricEvalCallback(EvalCallback):
         self.env_id, self.env_kwargs = env_id, env_kwargs
         spec = task(env_id)
         self.metric_fn, self.keys = spec.episode_metrics, spec.metric_info_keys
-        self.curve_path = Path(curve_path)
+        self.curve = LearningCurve(curve_path, env_id)
         self._steps: list[dict] = []
         self._episodes: list[dict] = []
-        self.curve = (json.loads(self.curve_path.read_text()) if self.curve_path.is_file()
-                      else {"env_id": env_id, "timesteps": [], "return": [], "metrics": [],
-                            "baseline": None})
 
     def _on_step(self) -> bool:
         if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
             return True
-        if self.curve["baseline"] is None:
-            self.curve["baseline"] = self._baseline_reference()
+        if self.curve.baseline is None:
+            self.curve.baseline = baseline_reference(self.env_id, self.env_kwargs,
+                                                     self.n_eval_episodes)
         self.eval_env.seed(EVAL_SEED)
         self.eval_env.env_method("restart")
         self._steps, self._episodes = [], []
@@ -351,12 +376,7 @@ class TaskMetricEvalCallback(EvalCallback):
         metrics = {k: float(np.mean([e[k] for e in self._episodes])) for k in self._episodes[0]}
         for key, value in metrics.items():
             self.logger.record(f"eval/{key}", value)
-        self.curve["timesteps"].append(int(self.num_timesteps))
-        self.curve["return"].append(float(self.last_mean_reward))
-        self.curve["metrics"].append(metrics)
-        tmp = self.curve_path.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(self.curve, indent=1))
-        tmp.replace(self.curve_path)
+        self.curve.add(self.num_timesteps, self.last_mean_reward, metrics)
         return result
 
     def _log_success_callback(self, locals_, globals_) -> None:
@@ -369,19 +389,52 @@ class TaskMetricEvalCallback(EvalCallback):
             self._episodes.append(self.metric_fn(self._steps, full))
             self._steps = []
 
-    def _baseline_reference(self) -> dict:
-        """The analytic baseline on the episodes the callback evaluates."""
-        env = CommandCycle(gym.make(self.env_id, **self.env_kwargs), self.n_eval_episodes)
-        policy = policies.BaselinePolicy(self.env_id)
-        episodes = []
-        for i in range(self.n_eval_episodes):
-            # DummyVecEnv: the first reset takes the seed, later ones continue its stream
-            episodes.append(run_episode(env, policy, self.env_id,
-                                        EVAL_SEED if i == 0 else None, None))
-        summary = summarize(episodes, self.env_id)
-        env.close()
-        return {"return": summary["return_mean"],
-                **{k: summary[k] for k in episodes[0].metrics if k in summary}}
+
+class LearningCurve:
+    """``learning_curve.json`` of a run: the evaluations' return and task metrics by env
+    step, and the analytic baseline's on the same episodes (``baseline``); every ``add``
+    rewrites the file atomically. A resumed run continues the file it finds."""
+
+    def __init__(self, path: Path, env_id: str):
+        self.path = Path(path)
+        self.data = (json.loads(self.path.read_text()) if self.path.is_file()
+                     else {"env_id": env_id, "timesteps": [], "return": [], "metrics": [],
+                           "baseline": None})
+
+    @property
+    def baseline(self) -> dict | None:
+        return self.data["baseline"]
+
+    @baseline.setter
+    def baseline(self, value: dict) -> None:
+        self.data["baseline"] = value
+
+    def add(self, timesteps: int, episode_return: float, metrics: dict) -> None:
+        self.data["timesteps"].append(int(timesteps))
+        self.data["return"].append(float(episode_return))
+        self.data["metrics"].append({k: float(v) for k, v in metrics.items()})
+        tmp = self.path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(self.data, indent=1))
+        tmp.replace(self.path)
+
+
+def score_episodes(env: gym.Env, policy, env_id: str, episodes: int) -> dict:
+    """Mean return and task metrics of ``policy`` on the training evaluations' episodes:
+    ``env`` seeded once with ``EVAL_SEED`` (the later resets continue its stream, as in
+    SB3's DummyVecEnv), the commands spread over the range (``CommandCycle``)."""
+    env = CommandCycle(env, episodes)
+    runs_ = [run_episode(env, policy, env_id, EVAL_SEED if i == 0 else None, None)
+             for i in range(episodes)]
+    env.close()
+    summary = summarize(runs_, env_id)
+    return {"return": summary["return_mean"],
+            **{k: summary[k] for k in runs_[0].metrics if k in summary}}
+
+
+def baseline_reference(env_id: str, env_kwargs: dict, episodes: int) -> dict:
+    """The analytic baseline on the episodes the training evaluations score."""
+    return score_episodes(gym.make(env_id, **env_kwargs), policies.BaselinePolicy(env_id),
+                          env_id, episodes)
 
 
 class RewardTermLogger(BaseCallback):
