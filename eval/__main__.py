@@ -1,4 +1,5 @@
-"""``python -m eval [bench] ...``: evaluation (default) or the steps/s benchmark."""
+"""``python -m eval [bench|select] ...``: evaluation (default), the steps/s benchmark, or
+model selection on the validation seeds."""
 
 import os
 import sys
@@ -9,6 +10,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 if __name__ == "__main__":
     if sys.argv[1:2] == ["bench"]:
         from eval.bench import main
+
+        sys.exit(main(sys.argv[2:]))
+    if sys.argv[1:2] == ["select"]:
+        from eval.select import main
 
         sys.exit(main(sys.argv[2:]))
     from eval.evaluate import main

@@ -110,9 +110,9 @@ def bench_env(env_id: str, steps: int, repeats: int, with_policy: bool) -> dict:
 
 
 def time_residual(env_id: str, actions) -> float:
-    from train.policies import load_policy, make_env, shipped_runs
+    from train.policies import load_policy, make_env, shipped_runs, run_folders
 
-    runs = [r for r in shipped_runs(env_id)
+    runs = [r for f in shipped_runs(env_id) for r in run_folders(f)[:1]
             if json.loads((r / "run.json").read_text())["residual"]]
     if runs:
         policy = load_policy(runs[0])
@@ -200,9 +200,9 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None) -> fl
 def time_residual_vector(env_id: str, steps: int, n: int = 64) -> float:
     """Seconds per env step of the residual vector env at ``n`` sub-envs with batched
     inference (a shipped residual policy, else a fresh PPO policy)."""
-    from train.policies import LearnedPolicy, make_vector_env, shipped_runs
+    from train.policies import LearnedPolicy, make_vector_env, shipped_runs, run_folders
 
-    runs = [r for r in shipped_runs(env_id)
+    runs = [r for f in shipped_runs(env_id) for r in run_folders(f)[:1]
             if json.loads((r / "run.json").read_text())["residual"]]
     if runs:
         policy = LearnedPolicy(env_id, runs[0])

@@ -29,13 +29,14 @@ from pathlib import Path
 
 import hopper_envs
 from eval.plots import learning_curves
+from hopper_envs.protocol import SPLITS, check_seeds, first_seed, rank_key
 from hopper_envs.rollout import command_grid, run_episode, run_episodes, summarize
 from hopper_envs.tasks import TASKS, task
 from train import policies as policy_lib
 
 BATCH_EPISODES = 64  # episodes per native vector env
 BATCH_MIN_STEPS = 1000  # shorter episodes run one by one (see batched)
-DEFAULT_SEED = 10_000  # training uses seeds < 10000 (runs: 0.., EvalCallback: 5000)
+DEFAULT_SEED = first_seed("test")  # hopper_envs/protocol.py: the reported figures' seeds
 RESULTS = Path("results")
 #: the README of a source checkout, whose results table a default run rewrites
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -55,6 +56,8 @@ def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None =
     """
     from eval import record
 
+    if isinstance(policy, policy_lib.SeedGroup):
+        return evaluate_seeds(env_id, policy, episodes, seed, video, rerun, progress, gif)
     env = policy.make_env(render_mode="rgb_array" if video else None)
     grid = command_grid(env, episodes)
     if not (video or rerun or gif) and batched(env_id, policy):
@@ -90,6 +93,35 @@ def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None =
     return results, summarize(results, env_id), env
 
 
+def evaluate_seeds(env_id: str, group, episodes: int, seed: int, video=None, rerun=None,
+                   progress: bool = True, gif=None):
+    """``evaluate`` for a policy trained with several seeds (``train.policies.SeedGroup``):
+    every seed's model plays the same episodes; the result is the median seed's (the
+    middle one by ``hopper_envs.protocol.rank_key``: success rate, falls, headline metric),
+    whose summary also holds ``training_seeds`` and, per seed, its success rate, falls and
+    headline metric (``seeds``: the spread over training seeds). Recordings are of the
+    median seed."""
+    spec = TASKS[env_id]
+    key = spec.headline[0]
+    scored = []
+    for member in group.members:
+        results, summary, env = evaluate(env_id, member, episodes, seed, progress=progress)
+        env.close()
+        scored.append((member.loaded.run_dir.name, member, results, summary))
+    scored.sort(key=lambda item: rank_key(item[3], spec.headline))
+    name, member, results, summary = scored[len(scored) // 2]
+    if video or rerun or gif:
+        results, summary, env = evaluate(env_id, member, episodes, seed, video, rerun,
+                                         progress, gif)
+    else:
+        env = member.make_env()
+    summary = {**summary, "median_seed": name, "training_seeds": len(scored),
+               "seeds": {n: {"success_rate": s["success_rate"], "falls": s["falls"],
+                             key: s.get(key, math.nan)}
+                         for n, _, _, s in sorted(scored, key=lambda t: t[0])}}
+    return results, summary, env
+
+
 def batched(env_id: str, policy) -> bool:
     """Whether ``evaluate`` runs ``policy``'s episodes in batch: a learned policy (batched
     inference is what pays) on a task with a native vector env and episodes of at least
@@ -113,22 +145,39 @@ def _progress(iterable, desc: str, enabled: bool):
 
 
 def format_table(rows: list[tuple[str, str, dict]]) -> str:
-    """Markdown table: env, policy, return, success, and the env's headline metrics."""
+    """Markdown table: env, policy, return, success, and the env's headline metrics, each a
+    mean over the episodes with its 95 % bootstrap interval, ``mean [low, high]``."""
     lines = ["| env | policy | return | success rate | metrics |", "|---|---|---|---|---|"]
     for env_id, name, s in rows:
         metrics = ", ".join(
-            f"{k} {_pm(s[k], s.get(k + '_std'))}" if k != "falls" else f"falls {s[k]:.0f}"
+            f"{k} {_ci(s[k], s.get(k + '_ci95'))}" if k != "falls" else f"falls {s[k]:.0f}"
             for k in TASKS[env_id].table_metrics)
+        if "seeds" in s:
+            metrics += "; " + _seed_spread(env_id, s)
         lines.append(f"| {TASKS[env_id].name} | {name} | "
-                     f"{_pm(s['return_mean'], s['return_std'], 1)} | "
-                     f"{s['success_rate']:.2f} | {metrics} |")
+                     f"{_ci(s['return_mean'], s.get('return_ci95'), 1)} | "
+                     f"{_ci(s['success_rate'], s.get('success_rate_ci95'), 2)} | {metrics} |")
     return "\n".join(lines)
 
 
-def _pm(mean: float, std: float | None, digits: int = 4) -> str:
-    if std is None or math.isnan(std):
+def _seed_spread(env_id: str, summary: dict) -> str:
+    """``median of 3 training seeds (seed_1); over seeds: success 0.90-1.00, ...``"""
+    key = TASKS[env_id].headline[0]
+    seeds = summary["seeds"].values()
+
+    def span(k, digits):
+        values = [v[k] for v in seeds]
+        return f"{min(values):.{digits}f}-{max(values):.{digits}f}"
+
+    return (f"median of {summary['training_seeds']} training seeds ({summary['median_seed']}); "
+            f"over seeds: success {span('success_rate', 2)}, falls {span('falls', 0)}, "
+            f"{key} {span(key, 4)}")
+
+
+def _ci(mean: float, ci: tuple[float, float] | None, digits: int = 4) -> str:
+    if ci is None or any(math.isnan(c) for c in ci):
         return f"{mean:.{digits}f}"
-    return f"{mean:.{digits}f} ± {std:.{digits}f}"
+    return f"{mean:.{digits}f} [{ci[0]:.{digits}f}, {ci[1]:.{digits}f}]"
 
 
 def _record(env_id: str, name: str, episodes, summary) -> dict:
@@ -169,7 +218,12 @@ def main(argv=None) -> int:
                         "default: baseline and shipped, where the env has shipped runs)")
     p.add_argument("--episodes", type=int, default=None,
                    help="episodes per policy (default: the task's, 20)")
-    p.add_argument("--seed", type=int, default=DEFAULT_SEED)
+    p.add_argument("--split", choices=list(SPLITS), default="test",
+                   help="the seeds to evaluate on (hopper_envs/protocol.py): test (from "
+                        "10000, the reported figures) or validation (5000-9999, model "
+                        "selection); train (below 5000) is training's")
+    p.add_argument("--seed", type=int, default=None,
+                   help="first episode seed (default: the split's first, 10000 for test)")
     p.add_argument("--json", type=Path, default=None,
                    help="JSON file: a list with one record per (env, policy)")
     p.add_argument("--plots", type=Path, default=None, help="folder for PNG plots")
@@ -189,6 +243,13 @@ def main(argv=None) -> int:
     for env_id in env_ids:
         if env_id not in TASKS:
             p.error(f"--env {env_id!r}: unknown; known: {sorted(TASKS)}")
+    if args.seed is None:
+        args.seed = first_seed(args.split)
+    try:
+        check_seeds(args.split, args.seed, max(args.episodes or TASKS[e].eval_episodes
+                                               for e in env_ids), "--seed")
+    except ValueError as error:
+        p.error(str(error))
     default_run = args.env is None and args.policy is None
     names = args.policy or ["baseline", "shipped"]
 
@@ -232,6 +293,9 @@ def main(argv=None) -> int:
             curves = {pol.name: pol.learning_curve for pol in policies
                       if isinstance(pol, policy_lib.LearnedPolicy)
                       and pol.learning_curve.is_file()}
+            for pol in policies:
+                if isinstance(pol, policy_lib.SeedGroup):
+                    curves.update(pol.learning_curves)
             curve = learning_curves(curves, TASKS[env_id].table_metrics[0],
                                     plot_dir / "learning_curves.png")
             for path in written + ([curve] if curve else []):
@@ -307,4 +371,7 @@ def _unique_names(policies: list) -> list:
 
 
 def _round(summary: dict) -> dict:
-    return {k: (round(v, 5) if isinstance(v, float) else v) for k, v in summary.items()}
+    def r(v):
+        return round(v, 5) if isinstance(v, float) else \
+            [r(x) for x in v] if isinstance(v, (list, tuple)) else v
+    return {k: r(v) for k, v in summary.items()}

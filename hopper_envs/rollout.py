@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hopper_envs.protocol import bootstrap_ci
 from hopper_envs.tasks import task
 
 
@@ -131,11 +132,14 @@ def _item(value):
 
 
 def summarize(episodes: list[Episode], env_id: str) -> dict:
-    """``return_mean/std``, ``success_rate`` and mean/std of every metric."""
+    """``return_mean/std``, ``success_rate``, mean/std of every metric, the total of
+    ``falls``, and each mean's 95 % bootstrap interval over the episodes as
+    ``<key>_ci95`` (``hopper_envs.protocol.bootstrap_ci``)."""
     returns = np.array([e.episode_return for e in episodes])
+    success = [float(e.metrics["success"]) for e in episodes]
     out = {"episodes": len(episodes), "return_mean": float(returns.mean()),
-           "return_std": float(returns.std()),
-           "success_rate": float(np.mean([e.metrics["success"] for e in episodes]))}
+           "return_std": float(returns.std()), "return_ci95": bootstrap_ci(returns),
+           "success_rate": float(np.mean(success)), "success_rate_ci95": bootstrap_ci(success)}
     for key in episodes[0].metrics:
         if key in ("success", "falls"):
             continue
@@ -143,5 +147,6 @@ def summarize(episodes: list[Episode], env_id: str) -> dict:
         finite = values[np.isfinite(values)]
         out[key] = float(finite.mean()) if finite.size else math.nan
         out[f"{key}_std"] = float(finite.std()) if finite.size else math.nan
+        out[f"{key}_ci95"] = bootstrap_ci(finite)
     out["falls"] = float(sum(e.metrics.get("falls", 0.0) for e in episodes))
     return out

@@ -52,6 +52,11 @@ class ResidualWrapper(gym.Wrapper):
         self.controller = controller
         self.scale = check_scale(scale)
 
+    def set_scale(self, scale: float) -> None:
+        """Change the residual scale (``ValueError`` for a bad one, changing nothing): a
+        training warm-up holds the residual at 0 with ``set_scale(0.0)``."""
+        self.scale = check_scale(scale)
+
     def reset(self, **kwargs):
         observation, info = self.env.reset(**kwargs)
         self.controller.reset()
@@ -89,6 +94,11 @@ class ResidualVectorWrapper(gym.vector.VectorWrapper):
         if len(controllers) != venv.num_envs:
             raise ValueError(f"controllers: {len(controllers)} for {venv.num_envs} sub-envs")
         self.controllers = list(controllers)
+        self.scale = check_scale(scale)
+
+    def set_scale(self, scale: float) -> None:
+        """Change the residual scale (``ValueError`` for a bad one, changing nothing): a
+        training warm-up holds the residual at 0 with ``set_scale(0.0)``."""
         self.scale = check_scale(scale)
 
     def reset(self, *, seed=None, options=None):

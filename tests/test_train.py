@@ -131,3 +131,42 @@ def test_resume_passes_over_an_unreadable_newest_checkpoint(tmp_path):
     assert done.returncode != 0 and "Traceback" not in done.stderr
     assert done.stderr.strip().splitlines()[-1].endswith("complete checkpoints loads")
     assert sorted(p.relative_to(run) for p in run.rglob("*")) == before
+
+
+def test_residual_zero_init_and_critic_warmup(tmp_path):
+    """Zero-init: the untrained residual is exactly 0. Warm-up: for its steps the actor
+    does not move while the critic does, and afterwards the actor learns."""
+    from stable_baselines3 import PPO
+
+    _train(tmp_path, "--algo", "ppo", "--residual", "--residual-zero-init",
+           "--residual-warmup", "1024", "--seed", "2", "--run-name", "warm", "--n-steps",
+           "512", "--batch-size", "128", "--timesteps", "2048", "--checkpoint-freq", "512",
+           "--keep-checkpoints", "4", "--eval-freq", "100000")
+    run = tmp_path / "warm"
+    config = yaml.safe_load((run / "config.yml").read_text())
+    assert config["residual_zero_init"] is True and config["residual_warmup_steps"] == 1024
+    # rollouts of 512 steps: the updates after the first two are held, the third is not
+    # (the checkpoint of step N is written before the update of the rollout ending at N)
+    models = {step: PPO.load(run / "checkpoints" / f"step_{step:010d}" / "model.zip",
+                             device="cpu") for step in (512, 1024, 1536, 2048)}
+
+    def weights(step, net):
+        return np.concatenate([w.detach().numpy().ravel() for w in getattr(
+            models[step].policy.mlp_extractor, net).parameters()])
+
+    for step in (512, 1024, 1536):
+        policy = models[step].policy
+        assert not policy.action_net.weight.abs().sum() and not policy.action_net.bias.abs().sum()
+        assert float(policy.log_std.detach()[0]) == -1.0  # the block's log_std_init
+        np.testing.assert_array_equal(weights(step, "policy_net"), weights(512, "policy_net"))
+    assert not np.array_equal(weights(1024, "value_net"), weights(512, "value_net"))
+    assert models[2048].policy.action_net.weight.abs().sum() > 0
+    assert not np.array_equal(weights(2048, "policy_net"), weights(512, "policy_net"))
+
+
+def test_residual_flags_need_residual(tmp_path):
+    cmd = [sys.executable, "-m", "train", "--env", ENV, "--algo", "ppo", "--log-dir",
+           str(tmp_path), "--residual-warmup", "100"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=60,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert done.returncode != 0 and "need --residual" in done.stderr

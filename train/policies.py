@@ -296,10 +296,52 @@ class LearnedPolicy(Policy):
         return self.loaded.act_batch(observations)
 
 
+class SeedGroup(Policy):
+    """A shipped (env, variant) trained with several seeds: ``members``, one
+    ``LearnedPolicy`` per training seed (the variant folder's ``seed_<k>/`` run folders,
+    ``train.ship.ship_seeds``). ``python -m eval`` evaluates every member on the same
+    episodes and reports the median seed with the spread over seeds."""
+
+    batched = True
+
+    def __init__(self, env_id: str, folder: Path):
+        super().__init__(env_id)
+        self.folder, self.name = Path(folder), Path(folder).name
+        self.members = [LearnedPolicy(env_id, f, name=f"{self.name}@{f.name}")
+                        for f in sorted(self.folder.glob("seed_*"), key=_seed_order)
+                        if (f / "run.json").is_file()]
+        if not self.members:
+            raise ValueError(f"{folder}: no seed_<k>/ run folder in it")
+
+    @property
+    def learning_curves(self) -> dict[str, Path]:
+        return {m.name: m.learning_curve for m in self.members if m.learning_curve.is_file()}
+
+
+def _seed_order(folder: Path) -> int:
+    tail = folder.name.split("_")[-1]
+    return int(tail) if tail.isdigit() else 0
+
+
+def run_folders(folder: Path) -> list[Path]:
+    """The run folders of a shipped folder: itself, or its seeds' (``SeedGroup``)."""
+    folder = Path(folder)
+    if (folder / "run.json").is_file():
+        return [folder]
+    return sorted((f for f in folder.glob("seed_*") if (f / "run.json").is_file()),
+                  key=_seed_order)
+
+
+def is_seed_group(folder: Path) -> bool:
+    return any((f / "run.json").is_file() for f in Path(folder).glob("seed_*"))
+
+
 def shipped_runs(env_id: str) -> list[Path]:
-    """Run folders shipped for ``env_id`` under ``eval/policies/<EnvName>/``."""
+    """The folders shipped for ``env_id`` under ``eval/policies/<EnvName>/``: run folders,
+    and variant folders of several training seeds (``SeedGroup``)."""
     folder = SHIPPED / task(env_id).name
-    return sorted(p for p in folder.iterdir() if (p / "run.json").is_file()) \
+    return sorted(p for p in folder.iterdir()
+                  if (p / "run.json").is_file() or is_seed_group(p)) \
         if folder.is_dir() else []
 
 
@@ -313,7 +355,10 @@ def resolve(env_id: str, spec: str) -> list[Policy]:
         runs = shipped_runs(env_id)
         if not runs:
             raise ValueError(f"--policy shipped: no shipped policy for {env_id} in {SHIPPED}")
-        return [LearnedPolicy(env_id, run) for run in runs]
+        return [SeedGroup(env_id, run) if is_seed_group(run) else LearnedPolicy(env_id, run)
+                for run in runs]
+    if Path(spec).is_dir() and is_seed_group(Path(spec)):
+        return [SeedGroup(env_id, Path(spec))]
     if not Path(spec).exists():
         raise ValueError(f"--policy {spec!r}: not baseline|zero|random|shipped "
                          "nor an existing run folder or .zip")

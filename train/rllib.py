@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from hopper_envs.protocol import check_seeds
 from train import policies, runs, zoo
 
 #: the name the env creator is registered under with Ray (``ray.tune.register_env``)
@@ -199,6 +200,10 @@ def main(args, argv) -> Path:
             else args.num_env_runners
         per_runner = block.get("num_envs_per_env_runner", 8) \
             if args.num_envs_per_runner is None else args.num_envs_per_runner
+    try:  # RLlib seeds runner w (1..R) with seed + w, and its sub-env i then with + i
+        check_seeds("train", seed, runners + per_runner, "--seed")
+    except ValueError as error:
+        raise _fail(str(error)) from None
     connect(ray, args.address)  # before the run folder: a failed connection writes nothing
     from ray.tune.registry import register_env
 

@@ -1,5 +1,6 @@
 """``python -m train.ship RUN NAME [--model final|best]``: copy a finished run into
-``eval/policies/<Env>/<NAME>/``.
+``eval/policies/<Env>/<NAME>/``; ``ship_seeds`` (``python -m eval select --ship``) ships one
+selected model per training seed into ``eval/policies/<Env>/<NAME>/seed_<k>/``.
 
 Copies what evaluation and reproduction need: the chosen model (``final``, or ``best``: the
 EvalCallback's best on its fixed evaluation episodes, seeds 5000+) with its VecNormalize
@@ -43,6 +44,56 @@ def ship(run_dir: Path, name: str, model: str = "final") -> Path:
         curve = np.load(run_dir / "evaluations.npz")
         info["selected_at_timestep"] = int(curve["timesteps"][curve["results"].mean(1).argmax()])
     (dest / "shipped.json").write_text(json.dumps(info, indent=2) + "\n")
+    return dest
+
+
+def _model_files(run_dir: Path, model: str) -> tuple[Path, Path]:
+    """The model zip and VecNormalize file of ``model``: ``final``, ``best``, a checkpoint
+    ``step_N``, or ``shipped`` (a shipped run folder's own)."""
+    if model in MODELS:
+        return tuple(run_dir / f for f in MODELS[model])
+    if model == "shipped":
+        return run_dir / "model.zip", run_dir / "vecnormalize.pkl"
+    return run_dir / "checkpoints" / model / "model.zip", \
+        run_dir / "checkpoints" / model / "vecnormalize.pkl"
+
+
+def ship_seeds(selection: dict, name: str) -> Path:
+    """Ship the model that ``selection`` (``eval.select.select``'s record) chose in each of
+    its runs, one training seed each, as ``eval/policies/<Env>/<name>/seed_<k>/`` (a run
+    folder as ``ship`` writes it), with the whole selection in ``<name>/shipped.json``."""
+    env_id = selection["env_id"]
+    dest = SHIPPED / task(env_id).name / name
+    plan = []
+    for run in selection["runs"]:
+        run_dir = Path(run["run"])
+        meta = json.loads((run_dir / "run.json").read_text())
+        if meta.get("engine", "sb3") != "sb3":
+            raise SystemExit(f"{run_dir}: an --engine {meta['engine']} run; only SB3 runs "
+                             "ship")
+        files = [run_dir / f for f in FILES if (run_dir / f).is_file()]
+        zip_file, stats = _model_files(run_dir, run["selected"])
+        if not zip_file.is_file():
+            raise SystemExit(f"{run_dir}: no {zip_file.name} for model {run['selected']}")
+        plan.append((f"seed_{run['training_seed']}", files, zip_file, stats, run))
+    if len({p[0] for p in plan}) != len(plan):
+        raise SystemExit(f"the runs of {name} share a training seed: {[p[0] for p in plan]}")
+    shutil.rmtree(dest, ignore_errors=True)
+    dest.mkdir(parents=True)
+    for folder, files, zip_file, stats, run in plan:
+        out = dest / folder
+        out.mkdir()
+        for f in files:
+            shutil.copy2(f, out / f.name)
+        shutil.copy2(zip_file, out / "model.zip")
+        if stats.is_file():
+            shutil.copy2(stats, out / "vecnormalize.pkl")
+        (out / "shipped.json").write_text(json.dumps(
+            {"model": run["selected"], "run": Path(run["run"]).name,
+             "selected_on": "validation"}, indent=2) + "\n")
+    (dest / "shipped.json").write_text(json.dumps(
+        {"seeds": [p[0] for p in plan], "selection": selection}, indent=2,
+        default=float) + "\n")
     return dest
 
 

@@ -32,6 +32,7 @@ from stable_baselines3.common.callbacks import (BaseCallback, CallbackList,
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+from hopper_envs.protocol import check_seeds, first_seed
 from hopper_envs.rollout import command_grid, run_episode, summarize
 from hopper_envs.tasks import task
 from train.vec_env import VEC_KINDS, default_vec, has_native, make_venv
@@ -39,9 +40,14 @@ from train import policies, runs, zoo
 
 #: keys of config.yml that are ours or rl-zoo's, not the algorithm's constructor's
 #: (``residual_scale``: the scale of a residual run, recorded with its block)
+#: (``residual_zero_init``, ``residual_warmup_steps``: see ``zero_residual_output`` and
+#: ``ResidualWarmup``)
 _NON_ALGO_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "residual_scale",
-                  "env_kwargs", "policy_kwargs")
-EVAL_SEED = 5000  # seed of the EvalCallback's env; eval's test seeds start at 10000
+                  "env_kwargs", "policy_kwargs", "residual_zero_init",
+                  "residual_warmup_steps")
+#: seed of the evaluations during training: the first validation seed (model selection's
+#: split, hopper_envs/protocol.py); eval's test seeds start at 10000
+EVAL_SEED = first_seed("validation")
 
 
 @dataclass
@@ -65,6 +71,8 @@ class Args:
     verbose: int = 0
     threads: int = 1
     vec: str | None = None
+    residual_zero_init: bool = False
+    residual_warmup: int | None = None
     engine: str = "sb3"
     num_env_runners: int | None = None
     num_envs_per_runner: int | None = None
@@ -100,6 +108,12 @@ def parse_args(argv=None) -> Args:
                         "subproc (SB3's, of single envs); all give the same episodes and "
                         "so the same run. Default: native from 16 envs, where it is "
                         "faster, else dummy")
+    p.add_argument("--residual-zero-init", action="store_true",
+                   help="start the residual at exactly 0 (the policy's mean action layer "
+                        "zeroed): the untrained policy is the baseline")
+    p.add_argument("--residual-warmup", type=int, default=None, metavar="STEPS",
+                   help="hold the residual at 0 for the first STEPS env steps while only the "
+                        "critic learns (the baseline's value), then train both")
     ray = p.add_argument_group("--engine rllib (train/rllib.py; needs the rllib extra)")
     p.add_argument("--engine", choices=["sb3", "rllib"], default="sb3",
                    help="sb3 (stable-baselines3, this machine) or rllib (Ray RLlib, a Ray "
@@ -121,6 +135,14 @@ def parse_args(argv=None) -> Args:
             p.error(f"--{name.replace('_', '-')} must be >= 1, got {value}")
     if args.n_steps is not None and args.algo != "ppo":
         p.error("--n-steps is PPO's (SAC has no rollouts)")
+    if (args.residual_zero_init or args.residual_warmup is not None) and not args.residual:
+        p.error("--residual-zero-init and --residual-warmup need --residual")
+    if args.residual_warmup is not None and (args.residual_warmup < 0 or args.algo != "ppo"):
+        p.error(f"--residual-warmup is PPO's and must be >= 0, got {args.residual_warmup}")
+    try:  # a run's seed (its sub-envs': seed + i, checked with n_envs) is a training seed
+        check_seeds("train", args.seed, 1, "--seed")
+    except ValueError as error:
+        p.error(str(error))
     if args.engine == "sb3":
         for flag in ("num_env_runners", "num_envs_per_runner", "address"):
             if getattr(args, flag) is not None:
@@ -238,6 +260,15 @@ def main(argv=None) -> Path:
         for key in ("n_envs", "n_steps", "batch_size"):
             if getattr(args, key) is not None:
                 config[key] = getattr(args, key)
+        if args.residual_zero_init:
+            config["residual_zero_init"] = True
+        if args.residual_warmup is not None:
+            config["residual_warmup_steps"] = args.residual_warmup
+        try:
+            check_seeds("train", args.seed, config["n_envs"], "--seed")
+        except ValueError as error:
+            raise SystemExit(f"python -m train: error: {error} (its {config['n_envs']} "
+                             "sub-envs take seed + i)") from None
         name = args.run_name or "{}__{}{}__{}__{}".format(
             args.env.split("/")[-1], args.algo, "_residual" if args.residual else "",
             args.seed, time.strftime("%Y%m%d-%H%M%S"))
@@ -285,6 +316,8 @@ def main(argv=None) -> Path:
                          verbose=args.verbose, tensorboard_log=str(run_dir / "tb"),
                          policy_kwargs=_expression(config.get("policy_kwargs", "dict()")),
                          **algo_kwargs)
+        if config.get("residual_zero_init"):
+            zero_residual_output(model)
         done = 0
     if normalize is not None:
         eval_venv = VecNormalize(eval_venv, training=False, norm_obs=venv.norm_obs,
@@ -292,6 +325,7 @@ def main(argv=None) -> Path:
 
     remaining = max(0, int(config["n_timesteps"]) - done)
     callbacks = CallbackList([
+        ResidualWarmup(int(config.get("residual_warmup_steps") or 0), scale),
         RewardTermLogger(),
         CheckpointCallback(run_dir, args.checkpoint_freq, args.keep_checkpoints,
                            replay_buffer=args.algo == "sac"),
@@ -435,6 +469,55 @@ def baseline_reference(env_id: str, env_kwargs: dict, episodes: int) -> dict:
     """The analytic baseline on the episodes the training evaluations score."""
     return score_episodes(gym.make(env_id, **env_kwargs), policies.BaselinePolicy(env_id),
                           env_id, episodes)
+
+
+def zero_residual_output(model) -> None:
+    """Zero the layer of the policy's mean action (PPO's ``action_net``, SAC's actor
+    ``mu``): the deterministic residual is then exactly 0, the untrained policy acts as
+    the baseline does, and exploration noise is what the first updates see."""
+    import torch
+
+    layer = model.policy.action_net if hasattr(model.policy, "action_net") \
+        else model.policy.actor.mu
+    with torch.no_grad():
+        layer.weight.zero_()
+        layer.bias.zero_()
+
+
+class ResidualWarmup(BaseCallback):
+    """Critic warm-up of a residual PPO run: for the first ``steps`` env steps the residual
+    scale is 0 (every env acts as its baseline, whatever the policy samples) and the
+    actor's parameters are frozen, so the updates fit the value function (and VecNormalize
+    its statistics) to the baseline's returns; then the scale goes back to ``scale`` and
+    the actor learns. A resumed run past ``steps`` is unaffected."""
+
+    def __init__(self, steps: int, scale: float):
+        super().__init__()
+        self.steps, self.scale, self.holding = int(steps), float(scale), False
+
+    def _actor_parameters(self):
+        policy = self.model.policy
+        yield from policy.action_net.parameters()
+        yield from policy.mlp_extractor.policy_net.parameters()
+        if isinstance(getattr(policy, "log_std", None), torch.nn.Parameter):
+            yield policy.log_std
+
+    def _hold(self, hold: bool) -> None:
+        self.training_env.env_method("set_scale", 0.0 if hold else self.scale)
+        for parameter in self._actor_parameters():
+            parameter.requires_grad_(not hold)
+        self.holding = hold
+
+    def _on_training_start(self) -> None:
+        if self.steps and self.model.num_timesteps < self.steps:
+            self._hold(True)
+
+    def _on_rollout_start(self) -> None:
+        if self.holding and self.model.num_timesteps >= self.steps:
+            self._hold(False)
+
+    def _on_step(self) -> bool:
+        return True
 
 
 class RewardTermLogger(BaseCallback):
