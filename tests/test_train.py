@@ -170,3 +170,15 @@ def test_residual_flags_need_residual(tmp_path):
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=60,
                           cwd=Path(__file__).resolve().parents[1])
     assert done.returncode != 0 and "need --residual" in done.stderr
+
+
+def test_hyperparams_overrides():
+    from train.train import parse_overrides
+
+    block = {"learning_rate": 0.0003, "n_epochs": 10, "policy_kwargs": "dict()"}
+    assert parse_overrides(["learning_rate=1e-4", "n_epochs=5"], block) == \
+        {"learning_rate": 1e-4, "n_epochs": 5}
+    with pytest.raises(ValueError, match="'lr': not a key of the block"):
+        parse_overrides(["lr=1"], block)
+    with pytest.raises(ValueError, match="not KEY=VALUE"):
+        parse_overrides(["n_epochs"], block)

@@ -73,6 +73,7 @@ class Args:
     vec: str | None = None
     residual_zero_init: bool = False
     residual_warmup: int | None = None
+    hyperparams: list[str] | None = None
     engine: str = "sb3"
     num_env_runners: int | None = None
     num_envs_per_runner: int | None = None
@@ -114,6 +115,9 @@ def parse_args(argv=None) -> Args:
     p.add_argument("--residual-warmup", type=int, default=None, metavar="STEPS",
                    help="hold the residual at 0 for the first STEPS env steps while only the "
                         "critic learns (the baseline's value), then train both")
+    p.add_argument("--hyperparams", nargs="+", default=None, metavar="KEY=VALUE",
+                   help="override keys of the yml block (values in YAML, e.g. "
+                        "learning_rate=0.0001 n_epochs=5), as rl-zoo's --hyperparams does")
     ray = p.add_argument_group("--engine rllib (train/rllib.py; needs the rllib extra)")
     p.add_argument("--engine", choices=["sb3", "rllib"], default="sb3",
                    help="sb3 (stable-baselines3, this machine) or rllib (Ray RLlib, a Ray "
@@ -164,6 +168,26 @@ def load_hyperparams(algo: str, env_id: str, residual: bool = False) -> dict:
     except ValueError as error:
         raise SystemExit(f"--residual: {error} of {algo}.yml") from None
     return {**block, "residual_scale": scale}
+
+
+def parse_overrides(items: list[str], block: dict) -> dict:
+    """``KEY=VALUE`` strings as a mapping (each value read as YAML); ``ValueError`` naming
+    an item without ``=`` or a key the block does not have."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"{item!r}: not KEY=VALUE")
+        if key not in block:
+            raise ValueError(f"{key!r}: not a key of the block; keys: {sorted(block)}")
+        parsed = yaml.safe_load(value)
+        if isinstance(parsed, str):  # YAML 1.1 reads 1e-4 (no dot) as a string
+            try:
+                parsed = float(parsed)
+            except ValueError:
+                pass
+        out[key] = parsed
+    return out
 
 
 def _expression(text) -> dict:
@@ -260,6 +284,10 @@ def main(argv=None) -> Path:
         for key in ("n_envs", "n_steps", "batch_size"):
             if getattr(args, key) is not None:
                 config[key] = getattr(args, key)
+        try:
+            config.update(parse_overrides(args.hyperparams or [], config))
+        except ValueError as error:
+            raise SystemExit(f"python -m train: error: --hyperparams: {error}") from None
         if args.residual_zero_init:
             config["residual_zero_init"] = True
         if args.residual_warmup is not None:
