@@ -150,3 +150,25 @@ def test_randomised_episodes_start_from_the_keyframe():
     height = nominal.observation_structure["torso_height"]
     assert abs(obs_randomised[height] - obs_nominal[height]) < 0.03
     assert obs_randomised[height] > 0.05  # the drop keyframe, 0.08 m up, plus noise
+
+
+def test_fall_penalty_is_paid_once_on_the_fall_and_in_the_vector_env():
+    import numpy as np
+
+    kwargs = {"fall_penalty": 100.0}
+    env = gym.make("hopper_envs/ForwardHop-v0", **kwargs)
+    venv = gym.make_vec("hopper_envs/ForwardHop-v0", num_envs=2, **kwargs)
+    env.reset(seed=3)
+    venv.reset(seed=3)
+    action = np.full(env.action_space.shape, 1.0, dtype=np.float32)  # full hip torque: falls
+    for step in range(2000):
+        _, reward, terminated, truncated, info = env.step(action)
+        _, vreward, vterm, _, vinfo = venv.step(np.stack([action] * 2))
+        assert vreward[0] == reward and vinfo["reward_fall"][0] == info["reward_fall"]
+        if terminated:
+            break
+        assert info["reward_fall"] == 0.0
+    assert terminated and info["fallen"] and info["reward_fall"] == -100.0
+    assert reward == sum(v for k, v in info.items() if k.startswith("reward_"))
+    with pytest.raises(ValueError, match="fall_penalty"):
+        gym.make("hopper_envs/ForwardHop-v0", fall_penalty=-1.0)

@@ -78,6 +78,10 @@ class ForwardHopEnv(TailedHopperEnv):
     - ``reward_upright``: ``upright_weight * exp(-(pitch / pitch_tolerance)^2)``.
     - ``reward_alive``: ``healthy_reward`` per step, 0 on the step that ends the episode.
     - ``reward_ctrl``: ``-ctrl_cost_weight * sum(action^2)`` on the clipped action.
+    - ``reward_fall``: ``-fall_penalty`` on the step the robot falls (``is_fallen``), else
+      0 (and always 0 at the default ``fall_penalty = 0``). The alive reward alone values a
+      fall at the alive steps it loses within the discount horizon; the penalty makes a
+      fall cost what a training metric of falls counts it.
 
     ## Starting State
 
@@ -116,6 +120,7 @@ class ForwardHopEnv(TailedHopperEnv):
     | ``pitch_tolerance``         | float | 0.25          | width of the upright reward, rad |
     | ``healthy_reward``          | float | 0.5           | per-step alive reward |
     | ``ctrl_cost_weight``        | float | 0.05          | weight of the control cost |
+    | ``fall_penalty``            | float | 0.0           | reward lost on the step of a fall |
     | ``fall_pitch``              | float | 0.8           | pitch beyond which the robot has fallen, rad |
     | ``fall_height``             | float | 0.12          | torso drop below touchdown height that counts as a fall, m |
     | ``hip_torque_limit``        | float | 10.0          | task limit on the hip torque, N m (at most the motor's 20) |
@@ -128,13 +133,14 @@ class ForwardHopEnv(TailedHopperEnv):
 
     ## Version History
 
-    - v0: initial version (hopper_envs 0.1.0).
+    - v0: initial version (hopper_envs 0.1.0). ``fall_penalty`` and ``reward_fall`` added
+      later in v0, default 0: the rewards are those of before, bit for bit.
     """
 
     locked_joints = ("tail_slide",)
     start_keyframe = "drop"
     command_name = "target_speed"
-    reward_term_names = ("speed", "upright", "alive", "ctrl")
+    reward_term_names = ("speed", "upright", "alive", "ctrl", "fall")
     observation_layout = _OBSERVATION
 
     def __init__(
@@ -149,6 +155,7 @@ class ForwardHopEnv(TailedHopperEnv):
         pitch_tolerance: float = 0.25,
         healthy_reward: float = 0.5,
         ctrl_cost_weight: float = 0.05,
+        fall_penalty: float = 0.0,
         fall_pitch: float = 0.8,
         fall_height: float = 0.12,
         hip_torque_limit: float = 10.0,
@@ -166,13 +173,14 @@ class ForwardHopEnv(TailedHopperEnv):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         target_speed_range = check_range("target_speed_range", target_speed_range)
         for name in ("speed_weight", "upright_weight", "healthy_reward", "ctrl_cost_weight",
-                     "fall_height"):
+                     "fall_penalty", "fall_height"):
             check_nonnegative(name, locals()[name])
         for name in ("speed_tolerance", "speed_filter_time", "pitch_tolerance", "fall_pitch",
                      "hip_torque_limit"):
             check_positive(name, locals()[name])
         self._weights = {"speed": float(speed_weight), "upright": float(upright_weight),
-                         "alive": float(healthy_reward), "ctrl": float(ctrl_cost_weight)}
+                         "alive": float(healthy_reward), "ctrl": float(ctrl_cost_weight),
+                         "fall": float(fall_penalty)}
         self._speed_tolerance = float(speed_tolerance)
         self._speed_filter_time = float(speed_filter_time)
         self._pitch_tolerance = float(pitch_tolerance)
@@ -284,6 +292,7 @@ class ForwardHopEnv(TailedHopperEnv):
                                                                 self._pitch_tolerance, ops),
             "alive": w["alive"] * rewards.reward_alive(healthy),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
+            "fall": -w["fall"] * (self.is_fallen() * 1.0),
         }
 
     def _is_terminated(self) -> bool:
