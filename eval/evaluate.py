@@ -10,8 +10,9 @@ Episode i uses seed ``seed + i`` and the command at fraction i/(N-1) of the env'
 command range, so every policy sees the same starting states and commands.
 
 A default run (no ``--env``, no ``--policy``) writes ``results/``: the table as
-``summary.md``, one JSON per (env, policy) and the plots; in a source checkout it also
-rewrites the results table of README.md (between ``TABLE_BEGIN`` and ``TABLE_END``).
+``summary.md``, one JSON per (env, policy) and the plots; in a source checkout, a default
+run of ``--episodes 100`` (``README_EPISODES``) also rewrites the results table of README.md
+(between ``TABLE_BEGIN`` and ``TABLE_END``).
 
 ``--json FILE`` writes a list with one record per (env, policy) evaluated; ``--video``,
 ``--rerun`` and ``--gif`` record the first episode of each (env, policy), one file each.
@@ -38,6 +39,10 @@ BATCH_EPISODES = 64  # episodes per native vector env
 BATCH_MIN_STEPS = 1000  # shorter episodes run one by one (see batched)
 DEFAULT_SEED = first_seed("test")  # hopper_envs/protocol.py: the reported figures' seeds
 RESULTS = Path("results")
+#: the README's results table is of this many test episodes per policy: a default run with
+#: ``--episodes 100`` (and the default seed) rewrites it; a faster default run (20) writes
+#: ``results/`` only
+README_EPISODES = 100
 #: the README of a source checkout, whose results table a default run rewrites
 README = Path(__file__).resolve().parents[1] / "README.md"
 #: the lines around that table
@@ -313,7 +318,8 @@ def main(argv=None) -> int:
                   "Produced by `python -m eval`.\n\n")
         (args.out / "summary.md").write_text(header + table + "\n")
         print(f"wrote {args.out / 'summary.md'}", file=sys.stderr)
-        if args.out == RESULTS and README.is_file() and write_readme_table(README, table):
+        if args.out == RESULTS and README.is_file() and args.episodes == README_EPISODES \
+                and args.seed == first_seed("test") and write_readme_table(README, table):
             print(f"wrote the results table of {README}", file=sys.stderr)
     return 0
 
