@@ -16,6 +16,7 @@ its ``shipped.json``; ``python -m eval`` then reports the median seed and the sp
 from __future__ import annotations
 
 import argparse
+import filecmp
 import json
 import sys
 import time
@@ -36,7 +37,9 @@ def candidates(run_dir: Path) -> list[tuple[str, Path]]:
         out.append(("final", run_dir / "final"))
     if (run_dir / "best").is_dir():
         out.append(("best", run_dir / "best"))
-    out += [(c.name, c) for c in runs.complete_checkpoints(run_dir)]
+    final = run_dir / "final" / "model.zip"
+    out += [(c.name, c) for c in runs.complete_checkpoints(run_dir)  # less final's copy
+            if not (final.is_file() and filecmp.cmp(c / "model.zip", final, shallow=False))]
     if not out and (run_dir / "model.zip").is_file():  # a shipped run folder
         out.append(("shipped", run_dir))
     return out
