@@ -39,7 +39,7 @@ def test_eval_cli_writes_json_with_summary(tmp_path, policy):
 
 
 def test_shipped_policies_load_and_run(tmp_path):
-    from train.policies import shipped_runs
+    from train.policies import run_folders, shipped_runs
 
     import hopper_envs
 
@@ -48,10 +48,14 @@ def test_shipped_policies_load_and_run(tmp_path):
             assert not shipped_runs(env_id), (env_id, TASKS[env_id].unshipped)
             continue
         assert shipped_runs(env_id), f"no shipped policy for {env_id}"
-        for run in shipped_runs(env_id):
-            for name in ("command.txt", "config.yml", "run.json", "model.zip",
-                         "vecnormalize.pkl", "learning_curve.json", "shipped.json"):
-                assert (run / name).is_file(), (run, name)
+        for folder in shipped_runs(env_id):  # a run folder, or one per training seed
+            assert (folder / "shipped.json").is_file(), folder
+            for run in run_folders(folder):
+                for name in ("command.txt", "config.yml", "run.json", "model.zip",
+                             "vecnormalize.pkl", "learning_curve.json", "shipped.json"):
+                    assert (run / name).is_file(), (run, name)
+            if run_folders(folder) != [folder]:
+                assert len(run_folders(folder)) >= 3, folder  # the protocol's 3 seeds
         done = _eval("--env", env_id, "--policy", "shipped", "--episodes", "1",
                      "--no-progress")
         for run in shipped_runs(env_id):
@@ -108,9 +112,9 @@ def test_eval_takes_a_checkpoint_of_a_run(tmp_path):
     evaluated with its own normalisation statistics and the run's recipe."""
     import shutil
 
-    from train.policies import shipped_runs
+    from train.policies import run_folders, shipped_runs
 
-    shipped = shipped_runs("hopper_envs/VerticalHop-v0")[0]
+    shipped = run_folders(shipped_runs("hopper_envs/VerticalHop-v0")[0])[0]
     run = tmp_path / "run"
     step = run / "checkpoints" / "step_0000004096"
     step.mkdir(parents=True)
