@@ -234,6 +234,7 @@ def time_eval(env_id: str, episodes: int) -> dict:
     names = ["baseline"] if task(env_id).baseline is not None else []
     for spec in names + (["shipped"] if task(env_id).unshipped is None else []):
         policy = resolve(env_id, spec)[0]
+        policy = getattr(policy, "members", [policy])[0]  # one seed of a several-seed policy
         t = time.perf_counter()
         evaluate(env_id, policy, episodes, 10_000, progress=False)
         out["learned" if spec == "shipped" else "baseline"] = time.perf_counter() - t

@@ -287,7 +287,8 @@ def test_batched_episodes_are_the_sequential_ones(env_id, spec):
     from train.policies import resolve
 
     n, limit = 3, 700
-    for policy in resolve(env_id, spec):
+    # a policy shipped with several training seeds: each seed's model
+    for policy in [m for p in resolve(env_id, spec) for m in getattr(p, "members", [p])]:
         env = policy.make_env(max_episode_steps=limit)
         grid = command_grid(env, n)
         seeds = [10_000 + i for i in range(n)]
