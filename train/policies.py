@@ -308,8 +308,7 @@ class SeedGroup(Policy):
         super().__init__(env_id)
         self.folder, self.name = Path(folder), Path(folder).name
         self.members = [LearnedPolicy(env_id, f, name=f"{self.name}@{f.name}")
-                        for f in sorted(self.folder.glob("seed_*"), key=_seed_order)
-                        if (f / "run.json").is_file()]
+                        for f in seed_folders(self.folder)]
         if not self.members:
             raise ValueError(f"{folder}: no seed_<k>/ run folder in it")
 
@@ -323,17 +322,20 @@ def _seed_order(folder: Path) -> int:
     return int(tail) if tail.isdigit() else 0
 
 
-def run_folders(folder: Path) -> list[Path]:
-    """The run folders of a shipped folder: itself, or its seeds' (``SeedGroup``)."""
-    folder = Path(folder)
-    if (folder / "run.json").is_file():
-        return [folder]
-    return sorted((f for f in folder.glob("seed_*") if (f / "run.json").is_file()),
+def seed_folders(folder: Path) -> list[Path]:
+    """The ``seed_<k>/`` run folders of a variant folder shipped with several training
+    seeds, in seed order (none for a plain run folder)."""
+    return sorted((f for f in Path(folder).glob("seed_*") if (f / "run.json").is_file()),
                   key=_seed_order)
 
 
+def run_folders(folder: Path) -> list[Path]:
+    """The run folders of a shipped folder: itself, or its seeds' (``SeedGroup``)."""
+    return [Path(folder)] if (Path(folder) / "run.json").is_file() else seed_folders(folder)
+
+
 def is_seed_group(folder: Path) -> bool:
-    return any((f / "run.json").is_file() for f in Path(folder).glob("seed_*"))
+    return bool(seed_folders(folder))
 
 
 def shipped_runs(env_id: str) -> list[Path]:

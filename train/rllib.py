@@ -22,9 +22,7 @@ from __future__ import annotations
 
 import json
 import pickle
-import shlex
 import socket
-import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -140,11 +138,10 @@ def check_args(args) -> None:
             raise _fail(f"{flag} is for --engine sb3; with --engine rllib use "
                         "--num-env-runners and --num-envs-per-runner, and the block's "
                         f"training: in train/hyperparams/{TABLE}.yml")
-    for flag in ("num_env_runners", "num_envs_per_runner"):
+    for flag, least in (("num_env_runners", 0), ("num_envs_per_runner", 1)):
         value = getattr(args, flag)
-        if value is not None and value < (0 if flag == "num_env_runners" else 1):
-            raise _fail(f"--{flag.replace('_', '-')} must be >= "
-                        f"{0 if flag == 'num_env_runners' else 1}, got {value}")
+        if value is not None and value < least:
+            raise _fail(f"--{flag.replace('_', '-')} must be >= {least}, got {value}")
 
 
 def _check_address(address: str | None) -> None:
@@ -177,7 +174,8 @@ def connect(ray, address: str | None) -> None:
 
 def main(args, argv) -> Path:
     """``python -m train --engine rllib``: ``args`` are ``train.train.Args``."""
-    from train.train import LearningCurve, baseline_reference, score_episodes
+    from train.train import (LearningCurve, baseline_reference, new_run_folder,
+                             score_episodes)
 
     check_args(args)
     ray = import_ray()
@@ -210,7 +208,9 @@ def main(args, argv) -> Path:
     register_env(ENV_NAME, env_creator)
     config = build_config(block, args.env, args.residual, seed, runners, per_runner)
     if not args.resume:
-        run_dir = _new_run_folder(args, argv, block, runners, per_runner)
+        run_dir = new_run_folder(args, argv, block, "rllib_ppo",
+                                 {**asdict(args), "num_env_runners": runners,
+                                  "num_envs_per_runner": per_runner}, engine="rllib")
     algo = config.build_algo()
     done = 0
     if args.resume:
@@ -271,8 +271,9 @@ def _progress(total: int, done: int, enabled: bool):
 
 def _saved_run(run_dir: Path, args) -> dict:
     """The ``args.yml`` of the RLlib run ``run_dir`` that ``args`` resume, or one line."""
-    if not (run_dir / "args.yml").is_file() or not (run_dir / "run.json").is_file():
-        raise _fail(f"--resume {run_dir}: not a run folder of python -m train")
+    from train.train import _check_run_folder
+
+    _check_run_folder(run_dir)
     saved = yaml.safe_load((run_dir / "args.yml").read_text())
     if json.loads((run_dir / "run.json").read_text()).get("engine", "sb3") != "rllib":
         raise _fail(f"--resume {run_dir}: an SB3 run; resume it without --engine rllib")
@@ -280,26 +281,6 @@ def _saved_run(run_dir: Path, args) -> dict:
         raise _fail(f"--resume {run_dir}: run was {saved['env']} residual="
                     f"{saved['residual']}, not what the arguments ask")
     return saved
-
-
-def _new_run_folder(args, argv, block: dict, runners: int, per_runner: int) -> Path:
-    name = args.run_name or "{}__rllib_ppo{}__{}__{}".format(
-        args.env.split("/")[-1], "_residual" if args.residual else "", args.seed,
-        time.strftime("%Y%m%d-%H%M%S"))
-    run_dir = Path(args.log_dir) / name
-    run_dir.mkdir(parents=True, exist_ok=False)
-    saved = {**asdict(args), "num_env_runners": runners, "num_envs_per_runner": per_runner}
-    (run_dir / "config.yml").write_text(yaml.safe_dump(block, sort_keys=False))
-    (run_dir / "args.yml").write_text(yaml.safe_dump(saved, sort_keys=False))
-    (run_dir / "command.txt").write_text(
-        "python -m train " + shlex.join(sys.argv[1:] if argv is None else argv) + "\n")
-    (run_dir / "run.json").write_text(json.dumps({
-        "env_id": args.env, "algo": "ppo", "engine": "rllib", "residual": args.residual,
-        "residual_scale": block["residual_scale"] if args.residual else 0.0,
-        "env_kwargs": block.get("env_kwargs") or {}, "seed": args.seed,
-        "n_timesteps": block["n_timesteps"],
-    }, indent=2) + "\n")
-    return run_dir
 
 
 # -- loading a run's policy (no Ray started) ------------------------------------------------

@@ -35,16 +35,23 @@ def ship(run_dir: Path, name: str, model: str = "final") -> Path:
         raise SystemExit(f"{run_dir}: missing {missing}; is the run finished?")
     shutil.rmtree(dest, ignore_errors=True)
     dest.mkdir(parents=True)
-    for f in FILES:
-        shutil.copy2(run_dir / f, dest / f)
-    shutil.copy2(run_dir / zip_file, dest / "model.zip")
-    shutil.copy2(run_dir / stats, dest / "vecnormalize.pkl")
     info = {"model": model, "run": run_dir.name}
     if model == "best":
         curve = np.load(run_dir / "evaluations.npz")
         info["selected_at_timestep"] = int(curve["timesteps"][curve["results"].mean(1).argmax()])
-    (dest / "shipped.json").write_text(json.dumps(info, indent=2) + "\n")
+    _copy_run([run_dir / f for f in FILES], run_dir / zip_file, run_dir / stats, dest, info)
     return dest
+
+
+def _copy_run(files: list[Path], zip_file: Path, stats: Path, dest: Path, info: dict) -> None:
+    """Fill the empty folder ``dest`` as a shipped run folder: ``files``, the model as
+    ``model.zip`` with its VecNormalize statistics (where it has them), ``shipped.json``."""
+    for f in files:
+        shutil.copy2(f, dest / f.name)
+    shutil.copy2(zip_file, dest / "model.zip")
+    if stats.is_file():
+        shutil.copy2(stats, dest / "vecnormalize.pkl")
+    (dest / "shipped.json").write_text(json.dumps(info, indent=2) + "\n")
 
 
 def _model_files(run_dir: Path, model: str) -> tuple[Path, Path]:
@@ -81,16 +88,10 @@ def ship_seeds(selection: dict, name: str) -> Path:
     shutil.rmtree(dest, ignore_errors=True)
     dest.mkdir(parents=True)
     for folder, files, zip_file, stats, run in plan:
-        out = dest / folder
-        out.mkdir()
-        for f in files:
-            shutil.copy2(f, out / f.name)
-        shutil.copy2(zip_file, out / "model.zip")
-        if stats.is_file():
-            shutil.copy2(stats, out / "vecnormalize.pkl")
-        (out / "shipped.json").write_text(json.dumps(
-            {"model": run["selected"], "run": Path(run["run"]).name,
-             "selected_on": "validation"}, indent=2) + "\n")
+        (dest / folder).mkdir()
+        _copy_run(files, zip_file, stats, dest / folder,
+                  {"model": run["selected"], "run": Path(run["run"]).name,
+                   "selected_on": "validation"})
     (dest / "shipped.json").write_text(json.dumps(
         {"seeds": [p[0] for p in plan], "selection": selection}, indent=2,
         default=float) + "\n")

@@ -190,6 +190,31 @@ def parse_overrides(items: list[str], block: dict) -> dict:
     return out
 
 
+def new_run_folder(args, argv, config: dict, tag: str, saved_args: dict,
+                   engine: str | None = None) -> Path:
+    """Create the folder of a new run, ``--run-name`` or
+    ``{Env}__{tag}[_residual]__{seed}__{time}`` in ``--log-dir``, with its ``config.yml``
+    (``config``), ``args.yml`` (``saved_args``), ``command.txt`` and ``run.json`` (with
+    ``engine`` when given); exits if it exists."""
+    name = args.run_name or "{}__{}{}__{}__{}".format(
+        args.env.split("/")[-1], tag, "_residual" if args.residual else "", args.seed,
+        time.strftime("%Y%m%d-%H%M%S"))
+    run_dir = Path(args.log_dir) / name
+    run_dir.mkdir(parents=True, exist_ok=False)
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (run_dir / "args.yml").write_text(yaml.safe_dump(saved_args, sort_keys=False))
+    (run_dir / "command.txt").write_text(
+        "python -m train " + shlex.join(sys.argv[1:] if argv is None else argv) + "\n")
+    (run_dir / "run.json").write_text(json.dumps({
+        "env_id": args.env, "algo": args.algo, **({"engine": engine} if engine else {}),
+        "residual": args.residual,
+        "residual_scale": config["residual_scale"] if args.residual else 0.0,
+        "env_kwargs": config.get("env_kwargs") or {}, "seed": args.seed,
+        "n_timesteps": config["n_timesteps"],
+    }, indent=2) + "\n")
+    return run_dir
+
+
 def _expression(text) -> dict:
     """Evaluate an rl-zoo ``dict(...)`` expression (no builtins)."""
     if isinstance(text, dict):
@@ -297,21 +322,7 @@ def main(argv=None) -> Path:
         except ValueError as error:
             raise SystemExit(f"python -m train: error: {error} (its {config['n_envs']} "
                              "sub-envs take seed + i)") from None
-        name = args.run_name or "{}__{}{}__{}__{}".format(
-            args.env.split("/")[-1], args.algo, "_residual" if args.residual else "",
-            args.seed, time.strftime("%Y%m%d-%H%M%S"))
-        run_dir = Path(args.log_dir) / name
-        run_dir.mkdir(parents=True, exist_ok=False)
-        (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
-        (run_dir / "args.yml").write_text(yaml.safe_dump(asdict(args), sort_keys=False))
-        (run_dir / "command.txt").write_text(
-            "python -m train " + shlex.join(sys.argv[1:] if argv is None else argv) + "\n")
-        (run_dir / "run.json").write_text(json.dumps({
-            "env_id": args.env, "algo": args.algo, "residual": args.residual,
-            "residual_scale": config["residual_scale"] if args.residual else 0.0,
-            "env_kwargs": config.get("env_kwargs") or {}, "seed": args.seed,
-            "n_timesteps": config["n_timesteps"],
-        }, indent=2) + "\n")
+        run_dir = new_run_folder(args, argv, config, args.algo, asdict(args))
 
     env_kwargs = config.get("env_kwargs") or {}
     scale = config["residual_scale"] if args.residual else 0.0
