@@ -3,7 +3,8 @@
     python -m eval select --env hopper_envs/ForwardHop-v0 runs/RUN_SEED0 runs/RUN_SEED1 \\
         runs/RUN_SEED2 --episodes 50 --ship ppo_residual
 
-Each run's candidate models (``final``, ``best`` and its complete checkpoints; ``--models``
+Each run's candidate models (``final``, ``best``, an ``--imitate`` run's ``clone`` and its
+complete checkpoints; ``--models``
 narrows them) play the same ``--episodes`` validation episodes (seeds 5000 up, commands
 spread over the range; ``hopper_envs/protocol.py``), and within each run the first by
 ``protocol.rank_key`` is that training seed's model: the highest success rate, then the
@@ -37,6 +38,8 @@ def candidates(run_dir: Path) -> list[tuple[str, Path]]:
         out.append(("final", run_dir / "final"))
     if (run_dir / "best").is_dir():
         out.append(("best", run_dir / "best"))
+    if (run_dir / "clone").is_dir():  # an --imitate run's clone, before PPO
+        out.append(("clone", run_dir / "clone"))
     final = run_dir / "final" / "model.zip"
     out += [(c.name, c) for c in runs.complete_checkpoints(run_dir)  # less final's copy
             if not (final.is_file() and filecmp.cmp(c / "model.zip", final, shallow=False))]
@@ -107,7 +110,7 @@ def main(argv=None) -> int:
     p.add_argument("--episodes", type=int, default=MIN_EPISODES,
                    help=f"validation episodes per candidate (>= {MIN_EPISODES} to --ship)")
     p.add_argument("--models", default=None,
-                   help="comma-separated candidates: final, best, checkpoints (all of them), "
+                   help="comma-separated candidates: final, best, clone, checkpoints (all of them), "
                         "step_N, shipped; default: every model of each run")
     p.add_argument("--json", type=Path, default=None)
     p.add_argument("--ship", default=None, metavar="NAME",

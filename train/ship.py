@@ -22,8 +22,11 @@ from train.policies import SHIPPED
 
 FILES = ("run.json", "config.yml", "args.yml", "command.txt", "evaluations.npz",
          "learning_curve.json")
+#: what an ``--imitate`` run has besides (``train/imitate.py``), copied where present
+OPTIONAL_FILES = ("imitation.json",)
 MODELS = {"final": ("final/model.zip", "final/vecnormalize.pkl"),
-          "best": ("best/best_model.zip", "best/vecnormalize.pkl")}
+          "best": ("best/best_model.zip", "best/vecnormalize.pkl"),
+          "clone": ("clone/model.zip", "clone/vecnormalize.pkl")}
 
 
 def ship(run_dir: Path, name: str, model: str = "final") -> Path:
@@ -39,7 +42,8 @@ def ship(run_dir: Path, name: str, model: str = "final") -> Path:
     if model == "best":
         curve = np.load(run_dir / "evaluations.npz")
         info["selected_at_timestep"] = int(curve["timesteps"][curve["results"].mean(1).argmax()])
-    _copy_run([run_dir / f for f in FILES], run_dir / zip_file, run_dir / stats, dest, info)
+    _copy_run([run_dir / f for f in FILES + OPTIONAL_FILES if (run_dir / f).is_file()],
+              run_dir / zip_file, run_dir / stats, dest, info)
     return dest
 
 
@@ -78,7 +82,7 @@ def ship_seeds(selection: dict, name: str) -> Path:
         if meta.get("engine", "sb3") != "sb3":
             raise SystemExit(f"{run_dir}: an --engine {meta['engine']} run; only SB3 runs "
                              "ship")
-        files = [run_dir / f for f in FILES if (run_dir / f).is_file()]
+        files = [run_dir / f for f in FILES + OPTIONAL_FILES if (run_dir / f).is_file()]
         zip_file, stats = _model_files(run_dir, run["selected"])
         if not zip_file.is_file():
             raise SystemExit(f"{run_dir}: no {zip_file.name} for model {run['selected']}")

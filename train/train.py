@@ -1,6 +1,10 @@
 """Train a PPO or SAC policy, alone or as a residual on the env's analytic baseline.
 
     python -m train --env hopper_envs/VerticalHop-v0 --algo ppo --residual --seed 0
+    python -m train --env hopper_envs/ForwardHop-v0 --algo ppo --imitate --critic-warmup 100000
+
+``--imitate`` clones the baseline into a plain PPO policy before PPO starts
+(``train/imitate.py``).
 
 Hyperparameters come from ``train/hyperparams/<algo>.yml`` keyed by env id (rl-zoo
 format; ``--residual`` takes the scale and overrides of its ``residual:`` table, see
@@ -40,11 +44,11 @@ from train import policies, runs, zoo
 
 #: keys of config.yml that are ours or rl-zoo's, not the algorithm's constructor's
 #: (``residual_scale``: the scale of a residual run, recorded with its block)
-#: (``residual_zero_init``, ``residual_warmup_steps``: see ``zero_residual_output`` and
-#: ``ResidualWarmup``)
+#: (``residual_zero_init``, ``residual_warmup_steps``, ``critic_warmup_steps``: see
+#: ``zero_residual_output`` and ``CriticWarmup``; ``imitate``: ``train.imitate``)
 _NON_ALGO_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "residual_scale",
                   "env_kwargs", "policy_kwargs", "residual_zero_init",
-                  "residual_warmup_steps")
+                  "residual_warmup_steps", "critic_warmup_steps", "imitate")
 #: seed of the evaluations during training: the first validation seed (model selection's
 #: split, hopper_envs/protocol.py); eval's test seeds start at 10000
 EVAL_SEED = first_seed("validation")
@@ -73,6 +77,8 @@ class Args:
     vec: str | None = None
     residual_zero_init: bool = False
     residual_warmup: int | None = None
+    imitate: bool = False
+    critic_warmup: int | None = None
     hyperparams: list[str] | None = None
     engine: str = "sb3"
     num_env_runners: int | None = None
@@ -115,6 +121,13 @@ def parse_args(argv=None) -> Args:
     p.add_argument("--residual-warmup", type=int, default=None, metavar="STEPS",
                    help="hold the residual at 0 for the first STEPS env steps while only the "
                         "critic learns (the baseline's value), then train both")
+    p.add_argument("--imitate", action="store_true",
+                   help="clone the baseline (DAgger, train/imitate.py) into the policy "
+                        "before PPO: a plain network that starts as the controller; "
+                        "settings with --hyperparams 'imitate={steps: 100000, rounds: 4}'")
+    p.add_argument("--critic-warmup", type=int, default=None, metavar="STEPS",
+                   help="with --imitate: freeze the actor for the first STEPS env steps "
+                        "while the critic learns the clone's value, then train both")
     p.add_argument("--hyperparams", nargs="+", default=None, metavar="KEY=VALUE",
                    help="override keys of the yml block (values in YAML, e.g. "
                         "learning_rate=0.0001 n_epochs=5), as rl-zoo's --hyperparams does")
@@ -143,6 +156,13 @@ def parse_args(argv=None) -> Args:
         p.error("--residual-zero-init and --residual-warmup need --residual")
     if args.residual_warmup is not None and (args.residual_warmup < 0 or args.algo != "ppo"):
         p.error(f"--residual-warmup is PPO's and must be >= 0, got {args.residual_warmup}")
+    if args.imitate and (args.residual or args.algo != "ppo"):
+        p.error("--imitate clones the baseline into a plain PPO policy: not with "
+                f"{'--residual' if args.residual else '--algo ' + args.algo}")
+    if args.critic_warmup is not None and not args.imitate:
+        p.error("--critic-warmup needs --imitate (a residual run's is --residual-warmup)")
+    if args.critic_warmup is not None and args.critic_warmup < 0:
+        p.error(f"--critic-warmup must be >= 0, got {args.critic_warmup}")
     try:  # a run's seed (its sub-envs': seed + i, checked with n_envs) is a training seed
         check_seeds("train", args.seed, 1, "--seed")
     except ValueError as error:
@@ -304,6 +324,8 @@ def main(argv=None) -> Path:
         config = yaml.safe_load((run_dir / "config.yml").read_text())
     else:
         config = load_hyperparams(args.algo, args.env, args.residual)
+        if args.imitate:
+            config["imitate"] = {}
         if args.timesteps is not None:
             config["n_timesteps"] = args.timesteps
         for key in ("n_envs", "n_steps", "batch_size"):
@@ -317,6 +339,15 @@ def main(argv=None) -> Path:
             config["residual_zero_init"] = True
         if args.residual_warmup is not None:
             config["residual_warmup_steps"] = args.residual_warmup
+        if args.critic_warmup is not None:
+            config["critic_warmup_steps"] = args.critic_warmup
+        if args.imitate:
+            from train.imitate import ImitationSettings
+
+            try:
+                config["imitate"] = asdict(ImitationSettings.from_config(config["imitate"]))
+            except (TypeError, ValueError) as error:
+                raise SystemExit(f"python -m train: error: --hyperparams: {error}") from None
         try:
             check_seeds("train", args.seed, config["n_envs"], "--seed")
         except ValueError as error:
@@ -357,6 +388,12 @@ def main(argv=None) -> Path:
                          **algo_kwargs)
         if config.get("residual_zero_init"):
             zero_residual_output(model)
+        if config.get("imitate") is not None:
+            from train.imitate import ImitationSettings, clone
+
+            clone(model, venv if normalize is not None else None, args.env, env_kwargs,
+                  config["n_envs"], args.seed, ImitationSettings(**config["imitate"]),
+                  run_dir, progress=args.progress_bar)
         done = 0
     if normalize is not None:
         eval_venv = VecNormalize(eval_venv, training=False, norm_obs=venv.norm_obs,
@@ -364,7 +401,9 @@ def main(argv=None) -> Path:
 
     remaining = max(0, int(config["n_timesteps"]) - done)
     callbacks = CallbackList([
-        ResidualWarmup(int(config.get("residual_warmup_steps") or 0), scale),
+        CriticWarmup(int(config.get("residual_warmup_steps")
+                         or config.get("critic_warmup_steps") or 0),
+                     scale if args.residual else None),
         RewardTermLogger(),
         CheckpointCallback(run_dir, args.checkpoint_freq, args.keep_checkpoints,
                            replay_buffer=args.algo == "sac"),
@@ -523,16 +562,19 @@ def zero_residual_output(model) -> None:
         layer.bias.zero_()
 
 
-class ResidualWarmup(BaseCallback):
-    """Critic warm-up of a residual PPO run: for the first ``steps`` env steps the residual
-    scale is 0 (every env acts as its baseline, whatever the policy samples) and the
-    actor's parameters are frozen, so the updates fit the value function (and VecNormalize
-    its statistics) to the baseline's returns; then the scale goes back to ``scale`` and
-    the actor learns. A resumed run past ``steps`` is unaffected."""
+class CriticWarmup(BaseCallback):
+    """Critic warm-up of a PPO run: for the first ``steps`` env steps the actor's
+    parameters are frozen, so the updates fit the value function (and VecNormalize its
+    statistics) to the returns of the policy as it starts; then the actor learns too. In a
+    residual run (``scale`` given) the residual scale is also held at 0, so every env acts
+    as its baseline whatever the policy samples, and goes back to ``scale`` afterwards; an
+    ``--imitate`` run (``scale`` None) warms the critic up on its clone. A resumed run past
+    ``steps`` is unaffected."""
 
-    def __init__(self, steps: int, scale: float):
+    def __init__(self, steps: int, scale: float | None):
         super().__init__()
-        self.steps, self.scale, self.holding = int(steps), float(scale), False
+        self.steps, self.holding = int(steps), False
+        self.scale = None if scale is None else float(scale)
 
     def _actor_parameters(self):
         policy = self.model.policy
@@ -542,7 +584,8 @@ class ResidualWarmup(BaseCallback):
             yield policy.log_std
 
     def _hold(self, hold: bool) -> None:
-        self.training_env.env_method("set_scale", 0.0 if hold else self.scale)
+        if self.scale is not None:
+            self.training_env.env_method("set_scale", 0.0 if hold else self.scale)
         for parameter in self._actor_parameters():
             parameter.requires_grad_(not hold)
         self.holding = hold
