@@ -19,6 +19,9 @@ table gives env steps/s, also as a ratio to the same raw single-thread limit:
 
 * ``native N``: the native vector env at N = 1, 16 and 64 sub-envs (the batch's threads,
   one per core);
+* ``batch 64``: the physics alone, its ceiling: ``Batch.step(nstep=frame_skip)`` of 64
+  simulations of the env's model from its start keyframe, with random controls set and no
+  task logic, resets or copies (``time_batch``);
 * ``sync 16``, ``async 16``: Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` of 16
   single envs;
 * ``ppo dummy``, ``ppo native``: PPO end to end (rollouts and updates) with the env's yml
@@ -164,6 +167,35 @@ def time_vector(venv, steps: int) -> float:
     return (time.perf_counter() - t) / (len(actions) * venv.num_envs)
 
 
+def time_batch(env_id: str, steps: int, n: int = 64) -> float:
+    """Seconds per sub-env step of the physics alone: ``n`` simulations of the env's model
+    in one ``mujoco.batch`` (one thread per core), ``Batch.step(nstep=frame_skip)`` on
+    random controls, restarted from the start keyframe every 100 steps (about the length
+    of a random-action episode)."""
+    import os
+
+    import mujoco.batch
+
+    env = gym.make(env_id).unwrapped
+    batch = mujoco.batch.Batch(env.model, n, nthread=min(n, os.cpu_count() or 1))
+    ctrl = batch.bind("ctrl")
+    rng = np.random.default_rng(0)
+    rows = max(1, steps // n)
+    controls = env._ctrl_center + env._ctrl_half * rng.uniform(
+        -1, 1, size=(rows, n, env.model.nu))
+    key = env._start_key
+    batch.reset(None, key)
+    t = time.perf_counter()
+    for i, c in enumerate(controls):
+        if i and i % 100 == 0:
+            batch.reset(None, key)
+        ctrl[:] = c
+        batch.step(None, nstep=env.frame_skip)
+    seconds = (time.perf_counter() - t) / (rows * n)
+    env.close()
+    return seconds
+
+
 def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None) -> float:
     """Seconds per env step of PPO learning ``steps`` steps with the env's yml block on
     ``--vec vec`` (``n_envs`` sub-envs with the block's rollout size, when given)."""
@@ -253,6 +285,7 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
             venv.close()
             return seconds
         out[f"native {n}"] = 1.0 / _best(native, repeats)
+    out["batch 64"] = 1.0 / _best(lambda: time_batch(env_id, steps), repeats)
     for name, cls in (("sync 16", SyncVectorEnv), ("async 16", AsyncVectorEnv)):
         venv = cls([lambda: gym.make(env_id)] * 16)
         out[name] = 1.0 / _best(lambda: time_vector(venv, steps), repeats)
@@ -329,7 +362,7 @@ def main(argv=None) -> int:
                 vector[env_id] = bench_vector(env_id, results[env_id]["raw"], args.steps,
                                               args.repeats, args.ppo_steps, args.policy)
     if vector:
-        columns = ("native 1", "native 16", "native 64", "sync 16", "async 16",
+        columns = ("native 1", "native 16", "native 64", "batch 64", "sync 16", "async 16",
                    "residual 64", "ppo dummy", "ppo native", "ppo native 64")
         print("\n| env (vector) | " + " | ".join(f"{c} (steps/s, x raw)" for c in columns)
               + " |")

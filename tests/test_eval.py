@@ -173,8 +173,8 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
           "1", "--ppo-steps", "64", "--eval-episodes", "1", "--json", str(out))
     results = json.loads(out.read_text())
     vector = results["vector"]["hopper_envs/VerticalHop-v0"]
-    for key in ("native 64", "async 16", "residual 64", "ppo dummy", "ppo native",
-                "ppo native 64"):
+    for key in ("native 64", "batch 64", "async 16", "residual 64", "ppo dummy",
+                "ppo native", "ppo native 64"):
         assert vector[key] > 0, key
     assert set(results["eval_seconds"]["hopper_envs/VerticalHop-v0"]) == {"baseline",
                                                                          "learned"}
