@@ -201,8 +201,6 @@ TASKS: dict[str, TaskSpec] = {spec.env_id: spec for spec in (
         vector_entry_point="hopper_envs.envs.biped_walk:BipedWalkHZDVectorEnv",
         headline=("speed_error_rel", "lower"),
         gif=dict(duration=2.8, start=4.0, **_BIPED_CAMERA),
-        unshipped="the biped's learned policies are trained and shipped for "
-                  "BipedWalkHZDPerturbed-v0 (pushes and randomisation)",
         **_BIPED,
     ),
     TaskSpec(

@@ -148,10 +148,18 @@ def test_eval_names_a_bad_policy_in_one_line(tmp_path):
         assert str(spec) in done.stderr and says in done.stderr
 
 
-def test_default_policies_of_an_env_without_shipped_runs_are_the_baseline():
-    done = _eval("--env", "hopper_envs/BipedWalkHZD-v0", "--episodes", "1", "--no-progress")
-    assert "| BipedWalkHZD-v0 | baseline |" in done.stdout
-    assert done.stdout.count("| BipedWalkHZD-v0 |") == 1
+def test_default_policies_of_an_env_without_shipped_runs_are_the_baseline(monkeypatch,
+                                                                         tmp_path, capsys):
+    from eval import evaluate
+    from train import policies
+
+    monkeypatch.setattr(policies, "shipped_runs", lambda env_id: [])  # none shipped
+    monkeypatch.chdir(tmp_path)  # results/ goes here
+    evaluate.main(["--env", "hopper_envs/BipedWalkHZD-v0", "--episodes", "1",
+                   "--no-progress"])
+    out = capsys.readouterr().out
+    assert "| BipedWalkHZD-v0 | baseline |" in out
+    assert out.count("| BipedWalkHZD-v0 |") == 1
 
 
 def test_eval_rejects_unknown_policy_and_env():
