@@ -36,6 +36,14 @@ hopper_envs/BipedWalkHZDPerturbed-v0:
 
 hopper_envs/TailReorient3D-v0:
   <<: *default
+  # 50-step flights: 8 envs give 8 transitions per env step, and 2 gradient steps per env
+  # step (1 per 4 transitions) make SAC about 8 times faster per transition here than
+  # the default's 1 per transition; 100k transitions are 2000 flights.
+  n_timesteps: 100000
+  n_envs: 8
+  learning_starts: 2000
+  train_freq: 1
+  gradient_steps: 2
 
 residual:
   hopper_envs/VerticalHop-v0: {scale: 0.3}
@@ -43,4 +51,4 @@ residual:
   hopper_envs/FrontFlip-v0: {scale: 0.3}
   hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
   hopper_envs/BipedWalkHZDPerturbed-v0: {scale: 0.2}
-  hopper_envs/TailReorient3D-v0: {scale: 0.3}
+  hopper_envs/TailReorient3D-v0: {scale: 0.05}  # PPO's: the baseline is within a few degrees
