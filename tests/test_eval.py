@@ -51,8 +51,14 @@ def test_shipped_policies_load_and_run(tmp_path):
         for folder in shipped_runs(env_id):  # a run folder, or one per training seed
             assert (folder / "shipped.json").is_file(), folder
             for run in run_folders(folder):
+                shipped = json.loads((run / "shipped.json").read_text())
+                # a clone shipped from a run too short to be evaluated during training
+                # has no learning curve; it has its cloning record instead
+                clone_only = shipped["model"] == "clone" and \
+                    not (run / "learning_curve.json").is_file()
                 for name in ("command.txt", "config.yml", "run.json", "model.zip",
-                             "vecnormalize.pkl", "learning_curve.json", "shipped.json"):
+                             "vecnormalize.pkl", "shipped.json",
+                             "imitation.json" if clone_only else "learning_curve.json"):
                     assert (run / name).is_file(), (run, name)
             if run_folders(folder) != [folder]:
                 assert len(run_folders(folder)) >= 3, folder  # the protocol's 3 seeds
