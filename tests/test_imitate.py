@@ -136,6 +136,7 @@ def test_actor_mean_is_the_deterministic_action(imitate_run):
 
 @pytest.mark.parametrize("flags, message", [
     (["--imitate", "--residual"], "not with --residual"),
+    (["--imitate", "--engine", "rllib"], "--imitate is for --engine sb3"),
     (["--critic-warmup", "100"], "--critic-warmup needs --imitate"),
     (["--imitate", "--hyperparams", "imitate={rounds: 0}"], "rounds must be an integer >= 1"),
     (["--imitate", "--hyperparams", "imitate={step: 10}"], "unknown keys ['step']"),

@@ -171,6 +171,8 @@ def parse_args(argv=None) -> Args:
         for flag in ("num_env_runners", "num_envs_per_runner", "address"):
             if getattr(args, flag) is not None:
                 p.error(f"--{flag.replace('_', '-')} is for --engine rllib")
+    elif args.imitate:
+        p.error("--imitate is for --engine sb3 (train/imitate.py fits an SB3 policy)")
     return args
 
 
