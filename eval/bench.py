@@ -20,8 +20,8 @@ table gives env steps/s, also as a ratio to the same raw single-thread limit:
 * ``native N``: the native vector env at N = 1, 16 and 64 sub-envs (the batch's threads,
   one per core);
 * ``batch 64``: the physics alone, its ceiling: ``Batch.step(nstep=frame_skip)`` of 64
-  simulations of the env's model from its start keyframe, with random controls set and no
-  task logic, resets or copies (``time_batch``);
+  simulations of the env's model on random controls, restarted from the start keyframe
+  every 100 steps, with no task logic, per-env resets or copies (``time_batch``);
 * ``sync 16``, ``async 16``: Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` of 16
   single envs;
 * ``ppo dummy``, ``ppo native``: PPO end to end (rollouts and updates) with the env's yml

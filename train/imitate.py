@@ -69,14 +69,12 @@ class ImitationSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"imitate {name} must be an integer >= 1, got {value!r}")
-        for name, low, high in (("learning_rate", 0.0, math.inf), ("expert_decay", 0.0, 1.0)):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or isinstance(value, bool) \
-                    or not (low < value <= high if name == "learning_rate"
-                            else low <= value <= high):
-                raise ValueError(f"imitate {name} must be a number in "
-                                 f"{'(0, inf)' if name == 'learning_rate' else '[0, 1]'}, "
-                                 f"got {value!r}")
+        if not (_is_number(self.learning_rate) and 0.0 < self.learning_rate < math.inf):
+            raise ValueError("imitate learning_rate must be a number in (0, inf), "
+                             f"got {self.learning_rate!r}")
+        if not (_is_number(self.expert_decay) and 0.0 <= self.expert_decay <= 1.0):
+            raise ValueError("imitate expert_decay must be a number in [0, 1], "
+                             f"got {self.expert_decay!r}")
 
     @classmethod
     def from_config(cls, mapping: dict | None) -> "ImitationSettings":
@@ -88,6 +86,10 @@ class ImitationSettings:
         if unknown:
             raise ValueError(f"imitate: unknown keys {unknown}; known: {sorted(known)}")
         return cls(**mapping)
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def actor_mean(policy, observations: torch.Tensor) -> torch.Tensor:
@@ -153,7 +155,6 @@ def fit(policy, inputs: np.ndarray, targets: np.ndarray, settings: ImitationSett
     x = torch.as_tensor(inputs, dtype=torch.float32)
     y = torch.as_tensor(targets, dtype=torch.float32)
     policy.set_training_mode(True)
-    loss_sum = 0.0
     for _ in range(settings.epochs):
         order = torch.randperm(len(x), generator=generator)
         loss_sum, batches = 0.0, 0

@@ -39,6 +39,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from hopper_envs.protocol import check_seeds, first_seed
 from hopper_envs.rollout import command_grid, run_episode, summarize
 from hopper_envs.tasks import task
+from train.imitate import ImitationSettings, actor_parameters, clone
 from train.vec_env import VEC_KINDS, default_vec, has_native, make_venv
 from train import policies, runs, zoo
 
@@ -344,8 +345,6 @@ def main(argv=None) -> Path:
         if args.critic_warmup is not None:
             config["critic_warmup_steps"] = args.critic_warmup
         if args.imitate:
-            from train.imitate import ImitationSettings
-
             try:
                 config["imitate"] = asdict(ImitationSettings.from_config(config["imitate"]))
             except (TypeError, ValueError) as error:
@@ -391,8 +390,6 @@ def main(argv=None) -> Path:
         if config.get("residual_zero_init"):
             zero_residual_output(model)
         if config.get("imitate") is not None:
-            from train.imitate import ImitationSettings, clone
-
             clone(model, venv if normalize is not None else None, args.env, env_kwargs,
                   config["n_envs"], args.seed, ImitationSettings(**config["imitate"]),
                   run_dir, progress=args.progress_bar)
@@ -580,8 +577,7 @@ class CriticWarmup(BaseCallback):
 
     def _actor_parameters(self):
         policy = self.model.policy
-        yield from policy.action_net.parameters()
-        yield from policy.mlp_extractor.policy_net.parameters()
+        yield from actor_parameters(policy)
         if isinstance(getattr(policy, "log_std", None), torch.nn.Parameter):
             yield policy.log_std
 
