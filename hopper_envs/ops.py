@@ -14,6 +14,12 @@ Rules for code written over ``ops``: use ``&`` and ``|`` on booleans (never ``an
 comparisons and ``x + flag`` (a count) work on both types as they are. Each ``ops`` call
 costs the single env a Python call, so the hot paths use the operators where they can. ``round`` rounds
 half to even in both (Python's ``round`` and ``np.round``).
+
+Vector quantities (a quaternion, a tail state) are held as arrays, ``(k,)`` for one
+simulation and ``(num_envs, k)`` for a batch; ``ops.unpack`` gives their ``k`` components
+(floats, or ``(num_envs,)`` arrays) for the arithmetic, and ``ops.pack`` puts components
+back into the array. ``sqrt`` is correctly rounded in both (IEEE 754), and ``ARRAY.atan2``
+maps ``math.atan2`` over the entries, as ``exp``.
 """
 
 from __future__ import annotations
@@ -32,9 +38,28 @@ def _array_exp(x: np.ndarray) -> np.ndarray:
     return np.fromiter(map(math.exp, x.tolist()), dtype=np.float64, count=len(x))
 
 
+def _array_atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    return np.fromiter(map(math.atan2, y.tolist(), x.tolist()), dtype=np.float64,
+                       count=len(y))
+
+
+def _scalar_pack(components) -> np.ndarray:
+    return np.array(components, dtype=np.float64)
+
+
+def _array_pack(components) -> np.ndarray:
+    return np.stack(components, axis=1)
+
+
+def _array_unpack(array: np.ndarray) -> tuple[np.ndarray, ...]:
+    return tuple(np.ascontiguousarray(array.T))
+
+
 #: one simulation: Python floats and bools
-SCALAR = SimpleNamespace(where=_scalar_where, exp=math.exp,
-                         minimum=min, round=round, name="scalar")
+SCALAR = SimpleNamespace(where=_scalar_where, exp=math.exp, sqrt=math.sqrt, atan2=math.atan2,
+                         minimum=min, round=round, unpack=np.ndarray.tolist,
+                         pack=_scalar_pack, name="scalar")
 #: a batch: numpy arrays of shape (num_envs,)
-ARRAY = SimpleNamespace(where=np.where, exp=_array_exp,
-                        minimum=np.minimum, round=np.round, name="array")
+ARRAY = SimpleNamespace(where=np.where, exp=_array_exp, sqrt=np.sqrt, atan2=_array_atan2,
+                        minimum=np.minimum, round=np.round, unpack=_array_unpack,
+                        pack=_array_pack, name="array")

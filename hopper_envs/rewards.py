@@ -41,18 +41,19 @@ def cost_ctrl(action: Sequence[float]) -> float:
     return float(sum([a * a for a in action]))
 
 
-def reward_geodesic(angle: float) -> float:
+def reward_geodesic(angle: float, ops=SCALAR) -> float:
     """1 - angle / pi for a geodesic attitude error ``angle`` in [0, pi]: 1 on target, 0 at
     the opposite attitude; linear, so every step towards the target pays."""
-    return 1.0 - min(abs(angle), math.pi) / math.pi
+    return 1.0 - ops.minimum(abs(angle), math.pi) / math.pi
 
 
-def cost_joint_limit(normalised: Sequence[float], margin: float) -> float:
+def cost_joint_limit(normalised: Sequence[float], margin: float, ops=SCALAR) -> float:
     """Sum of ((|q| - (1 - margin)) / margin)^2 over joints whose normalised position ``q``
-    (-1..1 across the joint range) is within ``margin`` of a limit; 0 elsewhere."""
+    (-1..1 across the joint range) is within ``margin`` of a limit; 0 elsewhere (a batch's
+    ``(num_envs,)`` arrays, one per joint, with ``ops=ARRAY``, give one sum per row)."""
     total = 0.0
     for q in normalised:
         excess = abs(q) - (1.0 - margin)
-        if excess > 0.0:
-            total += (excess / margin) ** 2
+        ratio = excess / margin
+        total = total + ops.where(excess > 0.0, ratio * ratio, 0.0)
     return total

@@ -9,13 +9,13 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from hopper_envs import rewards
+from hopper_envs import quaternion, rewards
 from hopper_envs.analytic.tail3d import tail_from_motor
 from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayout, ObsField,
                                    check_command_value, check_nonnegative, check_positive,
                                    check_reset_options)
-from hopper_envs.physics.tail3d import TAIL_JOINTS, Tail3DPhysics
-from hopper_envs.envs.vector import vector_env_class
+from hopper_envs.physics.tail3d import TAIL_JOINTS, BatchTail3DPhysics, Tail3DPhysics
+from hopper_envs.envs.vector import batch_view, vector_env_class
 
 _DEFAULT_XML = "tail3d/scene.xml"
 _JOINT_LIMIT_MARGIN = 0.1  # fraction of a tail joint's half-range where the limit cost starts
@@ -36,14 +36,6 @@ _OBSERVATION = ObservationLayout(
     ObsField("attitude_error", "rad", tuple(f"attitude_error_{a}" for a in _XYZ)),
     ("target_angle", "rad"), ("time_left", "s"),
 )
-
-
-def rotation_vector(target: np.ndarray, quat: np.ndarray) -> np.ndarray:
-    """Rotation vector (body frame, rad) that turns attitude ``quat`` into ``target``; its norm
-    is the geodesic angle in [0, pi]. Both are unit quaternions (w, x, y, z)."""
-    error = np.empty(3)
-    mujoco.mju_subQuat(error, target, quat)
-    return error
 
 
 def quat_from_axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -366,14 +358,34 @@ class TailReorient3DEnv(HopperEnvBase):
         self._last_action = tuple(state["last_action"])
         self._update_attitude()
 
+    # -- batch (hopper_envs.envs.vector) -------------------------------------------------
+    def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
+        bound = {**bound, "actuator_force": batch.bind("actuator_force")}
+        return batch_view(self, BatchTail3DPhysics(batch.model, bound), bound["time"])
+
+    def _batch_state(self) -> dict[str, Any]:
+        """The task state a vector env holds as arrays, with the attitude quantities of
+        the latest step (``_update_attitude``)."""
+        return {"command": self.command, "_axis": self._axis,
+                "_target_quat": self._target_quat, "_steps": self._steps,
+                "_quat": self._quat, "_error_vec": self._error_vec, "_error": self._error,
+                "_tail": self._tail}
+
+    def _set_batch_state(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    # -- per step (floats for one simulation, arrays for a batch: hopper_envs.ops) --------
     def _update_task(self) -> None:
-        self._steps += 1
+        self._steps = self._steps + 1
         self._update_attitude()
 
     def _update_attitude(self) -> None:
-        p = self.physics
-        self._error_vec = rotation_vector(self._target_quat, p.body_quat())
-        self._error = float(np.linalg.norm(self._error_vec))
+        ops, p = self._ops, self.physics
+        self._quat = p.body_quat()
+        error = quaternion.rotation_vector(ops.unpack(self._target_quat),
+                                           ops.unpack(self._quat), ops)
+        self._error_vec = ops.pack(error)
+        self._error = quaternion.norm3(error, ops)
         self._tail = p.tail_state()
 
     # -- observation, reward, termination ------------------------------------------------
@@ -395,45 +407,49 @@ class TailReorient3DEnv(HopperEnvBase):
     @property
     def time_left(self) -> float:
         """Flight time left, s (0 after the flight)."""
-        return max(0.0, (self.flight_steps - self._steps) * self.dt)
+        left = (self.flight_steps - self._steps) * self.dt
+        return self._ops.where(left > 0.0, left, 0.0)
 
     def _get_obs(self) -> np.ndarray:
-        p = self.physics
-        return _OBSERVATION.build(  # vectors as lists: the builder unpacks them
-            body_rotation=p.body_rotation().ravel().tolist(),
-            body_angular_velocity=p.body_angular_velocity().tolist(),
-            tail_state=self._tail.tolist(), tail_rates=p.tail_rates().tolist(),
-            attitude_error=self._error_vec.tolist(),
+        ops, p = self._ops, self.physics
+        return _OBSERVATION.build(  # components: the builder unpacks them
+            body_rotation=quaternion.to_matrix(ops.unpack(self._quat)),
+            body_angular_velocity=ops.unpack(p.body_angular_velocity()),
+            tail_state=ops.unpack(self._tail), tail_rates=ops.unpack(p.tail_rates()),
+            attitude_error=ops.unpack(self._error_vec),
             target_angle=self.command["target_angle"], time_left=self.time_left)
 
     def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        w = self._weights
-        forces = self.data.actuator_force / self._force_limit
-        normalised = ((self._tail[_HINGES] - self._tail_mid[_HINGES])
-                      / self._tail_half[_HINGES])
+        ops, w = self._ops, self._weights
+        forces = ops.unpack(self.physics.actuator_force() / self._force_limit)
+        normalised = ops.unpack((self._tail[..., _HINGES] - self._tail_mid[_HINGES])
+                                / self._tail_half[_HINGES])
         final = self._steps == self.flight_steps
+        attitude = w["attitude"] * rewards.reward_geodesic(self._error, ops)
+        terminal = w["terminal"] * rewards.gaussian_tracking(
+            self._error, self._terminal_tolerance, ops)
         return {
-            "attitude": w["attitude"] * rewards.reward_geodesic(self._error) if healthy else 0.0,
-            "ctrl": -w["ctrl"] * rewards.cost_ctrl(forces.tolist()),
+            "attitude": ops.where(healthy, attitude, 0.0),
+            "ctrl": -w["ctrl"] * rewards.cost_ctrl(tuple(forces)),
             "joint_limit": -w["joint_limit"] * rewards.cost_joint_limit(
-                normalised.tolist(), _JOINT_LIMIT_MARGIN),
-            "terminal": w["terminal"] * rewards.gaussian_tracking(
-                self._error, self._terminal_tolerance) if final and healthy else 0.0,
+                normalised, _JOINT_LIMIT_MARGIN, ops),
+            "terminal": ops.where(final & healthy, terminal, 0.0),
         }
 
     def _is_terminated(self) -> bool:
-        return False
+        return self._steps < 0  # False (per sub-env in a batch): only faults end a flight
 
     def _task_info(self) -> dict[str, Any]:
-        tail = self._tail
+        ops = self._ops
         return {
             "attitude_error": self._error,
             "attitude_error_vec": self._error_vec.copy(),
             "target_angle": self.command["target_angle"],
             "target_axis": self._axis.copy(),
-            "twist_error": float(self._error_vec[_TWIST]),
-            **{name: float(value) for name, value in zip(TAIL_JOINTS, tail)},
-            "angular_momentum": float(np.linalg.norm(self.physics.angular_momentum())),
+            "twist_error": ops.unpack(self._error_vec)[_TWIST],
+            **dict(zip(TAIL_JOINTS, ops.unpack(self._tail))),
+            "angular_momentum": quaternion.norm3(
+                ops.unpack(self.physics.angular_momentum()), ops),
             "flight_over": self._steps >= self.flight_steps,
             "time": self.data.time,
         }

@@ -342,7 +342,7 @@ class BatchedVectorEnv(VectorEnv):
         mask = np.ones(self.num_envs, dtype=bool)
         n = self.num_envs
         for key, value in (*task.items(), *rewards.items()):
-            if type(value) is np.ndarray and value.shape == (n,):
+            if type(value) is np.ndarray and value.shape[:1] == (n,):
                 info[key] = value.copy()  # the task state's arrays stay the env's own
             else:
                 info[key] = np.full(n, value)

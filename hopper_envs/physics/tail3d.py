@@ -10,7 +10,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from hopper_envs import quaternion
 from hopper_envs.analytic.tail3d import Tail3DParameters
+from hopper_envs.ops import ARRAY, SCALAR
 
 #: tail joints in action order
 TAIL_JOINTS = ("tail_pitch", "tail_yaw", "tail_ext")
@@ -46,14 +48,12 @@ class Tail3DPhysics:
     # integrates). ``body_quat`` and ``body_gyro`` read the same quantities at that time.
     def body_quat(self) -> np.ndarray:
         """Body attitude, unit quaternion (w, x, y, z), world from body."""
-        quat = self.data.qpos[self._q_root + 3:self._q_root + 7].copy()
-        return quat / np.linalg.norm(quat)
+        quat = self.data.qpos[self._q_root + 3:self._q_root + 7].tolist()
+        return SCALAR.pack(quaternion.normalize(quat))
 
     def body_rotation(self) -> np.ndarray:
         """Body attitude as a rotation matrix (3 x 3), world from body."""
-        matrix = np.empty(9)
-        mujoco.mju_quat2Mat(matrix, self.body_quat())
-        return matrix.reshape(3, 3)
+        return SCALAR.pack(quaternion.to_matrix(self.body_quat().tolist())).reshape(3, 3)
 
     def body_angular_velocity(self) -> np.ndarray:
         """Body angular velocity in the body frame, rad/s (the free joint's angular qvel)."""
@@ -81,6 +81,10 @@ class Tail3DPhysics:
         """(pitch rad/s, yaw rad/s, extension m/s) rates of the tail joints."""
         return self.data.qvel[self._v_tail].copy()
 
+    def actuator_force(self) -> np.ndarray:
+        """The tail servos' forces (pitch, yaw in N m, extension in N), action order."""
+        return self.data.actuator_force.copy()
+
     def tail_tip(self) -> np.ndarray:
         """World position of the tail mass, m."""
         return self.data.site("tail_tip").xpos.copy()
@@ -97,3 +101,49 @@ class Tail3DPhysics:
     def set_linear_velocity(self, velocity: np.ndarray) -> None:
         """Set the free joint's linear velocity (world frame), m/s; the env's reset uses it."""
         self.data.qvel[self._v_root:self._v_root + 3] = velocity
+
+
+class BatchTail3DPhysics(Tail3DPhysics):
+    """The per-step readers of ``Tail3DPhysics`` over a ``mujoco.batch.Batch``: each
+    returns the ``(num_envs, k)`` array of the single env's ``(k,)`` one, from the batch's
+    bound fields, at the indices the single physics looks up by name.
+
+    Args:
+        model: the batch's model.
+        bound: the batch's live ``(num_envs, ...)`` arrays by MjData field: ``qpos``,
+            ``qvel``, ``sensordata`` and ``actuator_force``.
+    """
+
+    def __init__(self, model: mujoco.MjModel, bound: dict[str, np.ndarray]):
+        super().__init__(model, mujoco.MjData(model))
+        self._bound = bound
+
+    # every reader copies: the bound arrays change with the next batch call
+    def body_quat(self) -> np.ndarray:
+        quat = self._bound["qpos"][:, self._q_root + 3:self._q_root + 7]
+        return ARRAY.pack(quaternion.normalize(ARRAY.unpack(quat), ARRAY))
+
+    def body_rotation(self) -> np.ndarray:
+        matrix = ARRAY.pack(quaternion.to_matrix(ARRAY.unpack(self.body_quat())))
+        return matrix.reshape(-1, 3, 3)
+
+    def body_angular_velocity(self) -> np.ndarray:
+        return self._bound["qvel"][:, self._v_root + 3:self._v_root + 6].copy()
+
+    def angular_momentum(self) -> np.ndarray:
+        return self._bound["sensordata"][:, self._momentum:self._momentum + 3].copy()
+
+    def tail_state(self) -> np.ndarray:
+        return self._bound["qpos"][:, self._q_tail]
+
+    def tail_rates(self) -> np.ndarray:
+        return self._bound["qvel"][:, self._v_tail]
+
+    def actuator_force(self) -> np.ndarray:
+        return self._bound["actuator_force"].copy()
+
+    def _single_only(self, *args, **kwargs):
+        raise NotImplementedError("a batch's physics reads per-step state only")
+
+    body_position = tail_tip = angular_momentum_body = _single_only
+    set_body_quat = set_tail_state = set_linear_velocity = _single_only
