@@ -109,10 +109,11 @@ def run_episodes(venv, policy, env_id: str, seeds: list[int],
     while active.any():
         actions = policy.act_batch(venv, observations)
         observations, reward, terminated, truncated, info = venv.step(actions)
+        columns = [_entries(info[k]) for k in keys]
         for i in np.flatnonzero(active):
             episode = episodes[i]
             episode.episode_return += float(reward[i])
-            episode.steps.append({k: _item(info[k][i]) for k in keys})
+            episode.steps.append(dict(zip(keys, [c[i] for c in columns])))
             episode.observations.append(observations[i])
             if terminated[i] or truncated[i]:
                 episode.terminated = bool(terminated[i])
@@ -124,6 +125,15 @@ def run_episodes(venv, policy, env_id: str, seeds: list[int],
         episode.metrics = metric_fn(episode.steps, not episode.terminated)
         episode.policy = policy
     return episodes
+
+
+def _entries(values: np.ndarray) -> list:
+    """One info key's entries by sub-env, each as the single env reports it: the Python
+    scalars of a ``(num_envs,)`` array (``tolist``, as ``_item`` of each, for all at
+    once), else the rows."""
+    if values.ndim == 1 and values.dtype != object:
+        return values.tolist()
+    return [_item(v) for v in values]
 
 
 def _item(value):

@@ -86,7 +86,7 @@ class LoadedPolicy:
         n, rows = len(z), INFERENCE_ROWS
         padded = np.zeros((-(-n // rows) * rows,) + z.shape[1:], dtype=z.dtype)
         padded[:n] = z
-        blocks = [self.model.predict(padded[i:i + rows], deterministic=True)[0]
+        blocks = [deterministic_actions(self.model, padded[i:i + rows])
                   for i in range(0, len(padded), rows)]
         return np.concatenate(blocks)[:n]
 
@@ -99,6 +99,36 @@ class LoadedPolicy:
         m = self.meta
         return make_vector_env(m["env_id"], num_envs, m.get("env_kwargs"), m["residual"],
                                m.get("residual_scale", 0.0), **make_kwargs)
+
+
+def deterministic_actions(model, observations: np.ndarray) -> np.ndarray:
+    """``model.predict(observations, deterministic=True)[0]`` of an SB3 model for a batch of
+    observations, bit for bit (``tests/test_policies.py``), at a fraction of its cost:
+    the policy is switched to evaluation mode once rather than at every call, and a PPO
+    policy's Gaussian mean is computed without building the action distribution (its mode
+    is that mean). Evaluation infers one action per step, so ``predict``'s per-call costs
+    weighed as much as the physics."""
+    import torch as th
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+    from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+
+    policy = model.policy
+    if policy.training:
+        policy.set_training_mode(False)
+    space = policy.action_space
+    with th.no_grad():
+        obs = th.as_tensor(observations.reshape((-1, *policy.observation_space.shape)),
+                           device=policy.device)
+        if isinstance(policy, ActorCriticPolicy) \
+                and isinstance(policy.action_dist, DiagGaussianDistribution):
+            features = BasePolicy.extract_features(policy, obs, policy.pi_features_extractor)
+            actions = policy.action_net(policy.mlp_extractor.forward_actor(features))
+        else:
+            actions = policy._predict(obs, deterministic=True)
+    actions = actions.cpu().numpy().reshape((-1, *space.shape))
+    if policy.squash_output:
+        return policy.unscale_action(actions)
+    return np.clip(actions, space.low, space.high)
 
 
 def load_policy(path: str | Path, subdir: str = "final") -> LoadedPolicy:
