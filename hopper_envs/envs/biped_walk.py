@@ -309,6 +309,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
     def _set_batch_state(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
+        self._pushes.refresh()  # sub-envs reset: their push schedules restarted
 
     def _phase_of(self, stance: int) -> float:
         """The normalised phase with leg ``stance`` in stance (see the observation)."""
@@ -413,28 +414,46 @@ BipedWalkHZDPerturbedVectorEnv = vector_env_class(BipedWalkHZDPerturbedEnv)
 
 class _SubEnvPushes:
     """A batch view's pushes: each sub-env's own ``PushSchedule`` (in its single env, on its
-    generator), advanced every step, with the forces written into the batch's
-    ``xfrc_applied``; ``force`` and ``count`` are their values as arrays."""
+    generator), with the forces written into the batch's ``xfrc_applied``. Their times and
+    forces are held as arrays (``refresh`` re-reads them after resets), so that a step
+    advances only the schedules whose push starts or ends in it, exactly as each single
+    env's ``PushSchedule.update`` would; ``force`` and ``count`` are their values as
+    arrays."""
 
     def __init__(self, envs: list, time: np.ndarray, xfrc_applied: np.ndarray, body: int):
         self._envs, self._time, self._xfrc, self._body = envs, time, xfrc_applied, body
         self._enabled = envs[0]._pushes.enabled
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Re-read every sub-env's schedule."""
+        schedules = [env._pushes for env in self._envs]
+        self._next = np.array([p.next_start for p in schedules], dtype=float)
+        self._end = np.array([p.end for p in schedules], dtype=float)
+        self._force = np.array([p.force for p in schedules], dtype=float)
+        self._count = np.array([p.count for p in schedules])
 
     def update(self) -> None:
         if not self._enabled:  # the forces stay 0
             return
-        time = self._time.tolist()
-        for i, env in enumerate(self._envs):
-            env._pushes.update(env.np_random, time[i], env.data, self._body)
-            self._xfrc[i, self._body, 0] = env._pushes.force
+        time = self._time
+        starts = time >= self._next
+        ends = ~starts & (time >= self._end) & (self._force != 0.0)
+        for i in np.flatnonzero(starts | ends):  # else the schedule does not change
+            env = self._envs[i]
+            pushes = env._pushes
+            pushes.update(env.np_random, float(time[i]), env.data, self._body)
+            self._next[i], self._end[i] = pushes.next_start, pushes.end
+            self._force[i], self._count[i] = pushes.force, pushes.count
+        self._xfrc[:, self._body, 0] = self._force
 
     @property
     def force(self) -> np.ndarray:
-        return np.array([env._pushes.force for env in self._envs])
+        return self._force.copy()
 
     @property
     def count(self) -> np.ndarray:
-        return np.array([env._pushes.count for env in self._envs])
+        return self._count.copy()
 
 
 # -- episode metrics -----------------------------------------------------------------------
