@@ -31,12 +31,11 @@ from pathlib import Path
 import hopper_envs
 from eval.plots import learning_curves
 from hopper_envs.protocol import SPLITS, check_seeds, first_seed, rank_key
-from hopper_envs.rollout import command_grid, run_episode, run_episodes, summarize
-from hopper_envs.tasks import TASKS, task
+from hopper_envs.rollout import (BATCH_EPISODES, command_grid, run_episode, run_seeded,
+                                 summarize)
+from hopper_envs.tasks import TASKS
 from train import policies as policy_lib
 
-BATCH_EPISODES = 64  # episodes per native vector env
-BATCH_MIN_STEPS = 1000  # shorter episodes run one by one (see batched)
 DEFAULT_SEED = first_seed("test")  # hopper_envs/protocol.py: the reported figures' seeds
 RESULTS = Path("results")
 #: the README's results table is of this many test episodes per policy: a default run with
@@ -55,9 +54,9 @@ def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None =
     """Run ``episodes`` seeded episodes of ``policy``; return (episodes, summary, env).
 
     ``video`` (MP4), ``rerun`` (.rrd) and ``gif`` are files that record the first episode.
-    Without them, where ``batched(env_id, policy)``, the episodes run in batches of
-    ``BATCH_EPISODES`` (``hopper_envs.rollout.run_episodes``, with batched policy
-    inference): the same episodes as one by one, to the last bit.
+    Without them, where ``hopper_envs.rollout.batched(env_id, policy)``, the episodes run
+    in batches of ``BATCH_EPISODES`` (``hopper_envs.rollout.run_seeded``, with batched
+    policy inference): the same episodes as one by one, to the last bit.
     """
     from eval import record
 
@@ -65,17 +64,14 @@ def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None =
         return evaluate_seeds(env_id, policy, episodes, seed, video, rerun, progress, gif)
     env = policy.make_env(render_mode="rgb_array" if video else None)
     grid = command_grid(env, episodes)
-    if not (video or rerun or gif) and batched(env_id, policy):
-        results = []
-        chunks = range(0, episodes, BATCH_EPISODES)
-        for start in _progress(chunks, f"{env_id} {policy.name} (batches of "
-                               f"{BATCH_EPISODES})", progress and len(chunks) > 1):
-            count = min(BATCH_EPISODES, episodes - start)
-            venv = policy.make_vector_env(count)
-            results += run_episodes(venv, policy, env_id,
-                                    [seed + start + i for i in range(count)],
-                                    grid[start:start + count])
-            venv.close()
+    if not (video or rerun or gif):
+        def bar(iterable, batches):
+            desc = f"{env_id} {policy.name}" + (f" (batches of {BATCH_EPISODES})"
+                                                 if batches else "")
+            return _progress(iterable, desc, progress and (len(iterable) > 1 or not batches))
+
+        results = run_seeded(policy, env_id, [seed + i for i in range(episodes)], grid, env,
+                             bar)
         return results, summarize(results, env_id), env
     results = []
     for i in _progress(range(episodes), f"{env_id} {policy.name}", progress):
@@ -125,18 +121,6 @@ def evaluate_seeds(env_id: str, group, episodes: int, seed: int, video=None, rer
                              key: s.get(key, math.nan)}
                          for n, _, _, s in sorted(scored, key=lambda t: t[0])}}
     return results, summary, env
-
-
-def batched(env_id: str, policy) -> bool:
-    """Whether ``evaluate`` runs ``policy``'s episodes in batch: a learned policy (batched
-    inference is what pays) on a task with a native vector env and episodes of at least
-    ``BATCH_MIN_STEPS`` steps. The analytic policies run one episode at a time: a looped
-    vector env copies every simulation back to its single env at each step, for no gain in
-    inference; and a short episode (TailReorient3D's 50 steps) costs less than building a
-    batch's sub-envs and their baselines."""
-    spec = task(env_id)
-    return (getattr(policy, "batched", False) and spec.vector_entry_point is not None
-            and spec.max_episode_steps >= BATCH_MIN_STEPS)
 
 
 def _progress(iterable, desc: str, enabled: bool):

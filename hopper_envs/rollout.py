@@ -82,6 +82,50 @@ def run_episode(env, policy, env_id: str, seed: int, options: dict,
     return episode
 
 
+#: episodes per native vector env of ``run_seeded``
+BATCH_EPISODES = 64
+#: shorter episodes run one by one (see ``batched``)
+BATCH_MIN_STEPS = 1000
+
+
+def batched(env_id: str, policy) -> bool:
+    """Whether ``run_seeded`` runs ``policy``'s episodes in batch: a learned policy (batched
+    inference is what pays) on a task with a native vector env and episodes of at least
+    ``BATCH_MIN_STEPS`` steps. The analytic policies run one episode at a time: a looped
+    vector env copies every simulation back to its single env at each step, for no gain in
+    inference; and a short episode (TailReorient3D's 50 steps) costs less than building a
+    batch's sub-envs and their baselines."""
+    spec = task(env_id)
+    return (getattr(policy, "batched", False) and spec.vector_entry_point is not None
+            and spec.max_episode_steps >= BATCH_MIN_STEPS)
+
+
+def run_seeded(policy, env_id: str, seeds: list[int], options: list[dict], env=None,
+               progress=None) -> list[Episode]:
+    """The episodes of ``seeds[i]`` and ``options[i]``: in batches of ``BATCH_EPISODES``
+    (``run_episodes``) where ``batched(env_id, policy)`` and there are several, else one by one
+    (``run_episode``) on ``env`` (``policy.make_env()`` when None). Both give the same
+    episodes, to the last bit. ``progress`` wraps the iterable of batches or episodes (a
+    progress bar)."""
+    progress = progress or (lambda iterable, batches: iterable)
+    if batched(env_id, policy) and len(seeds) > 1:  # (one episode: the single env is faster)
+        results = []
+        for start in progress(range(0, len(seeds), BATCH_EPISODES), True):
+            count = min(BATCH_EPISODES, len(seeds) - start)
+            venv = policy.make_vector_env(count)
+            results += run_episodes(venv, policy, env_id, seeds[start:start + count],
+                                    options[start:start + count])
+            venv.close()
+        return results
+    own = env is None
+    env = policy.make_env() if own else env
+    results = [run_episode(env, policy, env_id, seeds[i], options[i])
+               for i in progress(range(len(seeds)), False)]
+    if own:
+        env.close()
+    return results
+
+
 def run_episodes(venv, policy, env_id: str, seeds: list[int],
                  options: list[dict]) -> list[Episode]:
     """``run_episode`` for ``len(seeds)`` episodes at once, one per sub-env of the native

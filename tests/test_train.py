@@ -182,3 +182,22 @@ def test_hyperparams_overrides():
         parse_overrides(["lr=1"], block)
     with pytest.raises(ValueError, match="not KEY=VALUE"):
         parse_overrides(["n_epochs"], block)
+
+
+def test_training_evaluations_are_evals_episodes_of_the_model(tmp_path):
+    """The learning curve scores the episodes ``python -m eval --split validation`` plays
+    (here in batch: two episodes), on the model as it was: the best model, saved by the
+    first evaluation with its observation statistics, scores the same."""
+    from train.train import EVAL_SEED, score_episodes
+
+    _train(tmp_path, "--algo", "ppo", "--seed", "2", "--run-name", "run", "--timesteps",
+           "1024", "--eval-episodes", "2")
+    curve = json.loads((tmp_path / "run" / "learning_curve.json").read_text())
+    assert curve["timesteps"] == [1024]
+    best = policies.LearnedPolicy(ENV, tmp_path / "run" / "best")
+    scores = score_episodes(best.make_env(), best, ENV, 2)
+    assert scores.pop("return") == curve["return"][0]
+    for key, value in curve["metrics"][0].items():
+        if key in scores:
+            assert scores[key] == value, key
+    assert EVAL_SEED == 5000  # the validation split's first seed

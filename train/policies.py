@@ -197,7 +197,7 @@ class Policy:
     name = "policy"
     #: whether acting reads each sub-env's single env (a looped vector env)
     needs_sub_envs = False
-    #: whether evaluation runs it in batch (``eval.evaluate.batched``)
+    #: whether evaluation runs it in batch (``hopper_envs.rollout.batched``)
     batched = False
 
     def __init__(self, env_id: str):
@@ -293,10 +293,11 @@ class LearnedPolicy(Policy):
 
     batched = True
 
-    def __init__(self, env_id: str, path: str | Path, name: str | None = None):
+    def __init__(self, env_id: str, path: str | Path, name: str | None = None,
+                 loaded: LoadedPolicy | None = None):
         super().__init__(env_id)
         try:
-            self.loaded = load_policy(path)
+            self.loaded = loaded or load_policy(path)
         except FileNotFoundError as exc:
             raise ValueError(str(exc)) from None
         if self.loaded.meta["env_id"] != env_id:

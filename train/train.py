@@ -33,12 +33,10 @@ import yaml
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import (BaseCallback, CallbackList,
                                                 EvalCallback)
-from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from hopper_envs.protocol import check_seeds, first_seed
-from hopper_envs.rollout import command_grid, run_episode, summarize
-from hopper_envs.tasks import task
+from hopper_envs.rollout import command_grid, run_seeded, summarize
 from train.imitate import ImitationSettings, actor_parameters, clone
 from train.vec_env import VEC_KINDS, default_vec, has_native, make_venv
 from train import policies, runs, zoo
@@ -362,9 +360,6 @@ def main(argv=None) -> Path:
     def env_fn():
         return policies.make_env(args.env, env_kwargs, args.residual, scale)
 
-    def eval_env_fn():
-        return CommandCycle(env_fn(), args.eval_episodes)
-
     normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
         else None
     vec = args.vec or default_vec(args.env, config["n_envs"])
@@ -373,7 +368,9 @@ def main(argv=None) -> Path:
                          args.residual, scale)
     except ValueError as error:
         raise SystemExit(f"python -m train: error: --vec {vec}: {error}") from None
-    eval_venv = make_vec_env(eval_env_fn, n_envs=1, seed=EVAL_SEED, vec_env_cls=DummyVecEnv)
+    # the evaluations play their own episodes (training_episodes); SB3's EvalCallback
+    # only wants an env of the same spaces
+    eval_venv = DummyVecEnv([env_fn])
 
     if args.resume:
         model, venv = _load_newest_checkpoint(run_dir, algo_cls, venv, normalize,
@@ -394,10 +391,9 @@ def main(argv=None) -> Path:
                   config["n_envs"], args.seed, ImitationSettings(**config["imitate"]),
                   run_dir, progress=args.progress_bar)
         done = 0
-    if normalize is not None:
+    if normalize is not None:  # (EvalCallback checks that the two are wrapped alike)
         eval_venv = VecNormalize(eval_venv, training=False, norm_obs=venv.norm_obs,
                                  norm_reward=False)
-
     remaining = max(0, int(config["n_timesteps"]) - done)
     callbacks = CallbackList([
         CriticWarmup(int(config.get("residual_warmup_steps")
@@ -407,7 +403,8 @@ def main(argv=None) -> Path:
         CheckpointCallback(run_dir, args.checkpoint_freq, args.keep_checkpoints,
                            replay_buffer=args.algo == "sac"),
         TaskMetricEvalCallback(
-            args.env, env_kwargs, run_dir / "learning_curve.json", eval_venv,
+            args.env, env_kwargs, run_dir / "learning_curve.json", run_dir,
+            json.loads((run_dir / "run.json").read_text()), eval_venv,
             n_eval_episodes=args.eval_episodes,
             eval_freq=max(1, args.eval_freq // config["n_envs"]),
             log_path=str(run_dir), best_model_save_path=str(run_dir / "best"),
@@ -434,45 +431,39 @@ def main(argv=None) -> Path:
 # -- callbacks ------------------------------------------------------------------------------
 
 
-class CommandCycle(gym.Wrapper):
-    """Evaluation env whose episodes cycle through ``count`` commands spread evenly over the
-    task's command range (``hopper_envs.rollout.command_grid``, as ``python -m eval``
-    spreads them), so that every evaluation during training scores the whole range.
-    ``restart()`` goes back to the first."""
-
-    def __init__(self, env: gym.Env, count: int):
-        super().__init__(env)
-        self._grid, self._next = command_grid(env, int(count)), 0
-
-    def restart(self) -> None:
-        self._next = 0
-
-    def reset(self, *, seed=None, options=None):
-        if options is None and self._grid[self._next]:
-            options = self._grid[self._next]
-            self._next = (self._next + 1) % len(self._grid)
-        return self.env.reset(seed=seed, options=options)
-
-
 class TaskMetricEvalCallback(EvalCallback):
     """EvalCallback on the same episodes every time, also logging the env's task metrics.
 
-    Before each evaluation the eval env is re-seeded with ``EVAL_SEED`` and its commands
-    restart (``CommandCycle``), so every point of the learning curve scores the same
-    starting states and commands, spread over the command range. The task metrics of the
-    task's ``TaskSpec`` (e.g. ``apex_error_m``) are computed from the episodes' infos,
-    logged as ``eval/<metric>`` and written to ``learning_curve.json`` together with the
-    analytic baseline's score on the same episodes.
+    Every evaluation scores the current model (deterministic, with the training
+    VecNormalize's current observation statistics) on the episodes of
+    ``training_episodes``: seeds ``EVAL_SEED + i`` with commands spread over the range,
+    the episodes ``python -m eval --split validation --episodes N`` plays, in batch where
+    it batches them (``hopper_envs.rollout.run_seeded``). The task metrics of the task's
+    ``TaskSpec`` (e.g. ``apex_error_m``) are logged as ``eval/<metric>`` and written to
+    ``learning_curve.json`` together with the analytic baseline's score on the same
+    episodes; the returns and lengths go to ``evaluations.npz`` and the best mean return's
+    model to ``best/``, as SB3's EvalCallback writes them.
     """
 
-    def __init__(self, env_id: str, env_kwargs: dict, curve_path: Path, *args, **kwargs):
+    def __init__(self, env_id: str, env_kwargs: dict, curve_path: Path, run_dir: Path,
+                 meta: dict, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self.env_id, self.env_kwargs = env_id, env_kwargs
-        spec = task(env_id)
-        self.metric_fn, self.keys = spec.episode_metrics, spec.metric_info_keys
+        self.run_dir, self.meta = run_dir, meta
         self.curve = LearningCurve(curve_path, env_id)
-        self._steps: list[dict] = []
-        self._episodes: list[dict] = []
+
+    def current_policy(self) -> policies.LearnedPolicy:
+        """The model as it is now, with the observation statistics it trains on."""
+        normalizer = self.model.get_vec_normalize_env()
+        mean = var = None
+        clip_obs, epsilon = 10.0, 1e-8
+        if normalizer is not None:
+            if normalizer.norm_obs:
+                mean, var = normalizer.obs_rms.mean.copy(), normalizer.obs_rms.var.copy()
+            clip_obs, epsilon = float(normalizer.clip_obs), float(normalizer.epsilon)
+        loaded = policies.LoadedPolicy(self.model, mean, var, clip_obs, epsilon, self.meta,
+                                       self.run_dir, self.run_dir)
+        return policies.LearnedPolicy(self.env_id, self.run_dir, loaded=loaded)
 
     def _on_step(self) -> bool:
         if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
@@ -480,25 +471,37 @@ class TaskMetricEvalCallback(EvalCallback):
         if self.curve.baseline is None:
             self.curve.baseline = baseline_reference(self.env_id, self.env_kwargs,
                                                      self.n_eval_episodes)
-        self.eval_env.seed(EVAL_SEED)
-        self.eval_env.env_method("restart")
-        self._steps, self._episodes = [], []
-        result = super()._on_step()
-        metrics = {k: float(np.mean([e[k] for e in self._episodes])) for k in self._episodes[0]}
+        episodes = training_episodes(self.current_policy(), self.env_id,
+                                     self.n_eval_episodes)
+        returns = [e.episode_return for e in episodes]
+        lengths = [len(e.steps) for e in episodes]
+        self.evaluations_timesteps.append(self.num_timesteps)
+        self.evaluations_results.append(returns)
+        self.evaluations_length.append(lengths)
+        if self.log_path is not None:
+            np.savez(self.log_path, timesteps=self.evaluations_timesteps,
+                     results=self.evaluations_results, ep_lengths=self.evaluations_length)
+        mean_reward = float(np.mean(returns))
+        self.last_mean_reward = mean_reward
+        metrics = {k: float(np.mean([e.metrics[k] for e in episodes]))
+                   for k in episodes[0].metrics}
+        if self.verbose >= 1:
+            print(f"Eval num_timesteps={self.num_timesteps}, "
+                  f"episode_reward={mean_reward:.2f} +/- {np.std(returns):.2f}")
+        self.logger.record("eval/mean_reward", mean_reward)
+        self.logger.record("eval/mean_ep_length", float(np.mean(lengths)))
         for key, value in metrics.items():
             self.logger.record(f"eval/{key}", value)
-        self.curve.add(self.num_timesteps, self.last_mean_reward, metrics)
-        return result
-
-    def _log_success_callback(self, locals_, globals_) -> None:
-        super()._log_success_callback(locals_, globals_)
-        info = locals_["info"]
-        self._steps.append({k: info[k] for k in self.keys if k in info})
-        if locals_["done"]:
-            # the last step's task info is in the info dict of the finished episode
-            full = bool(info.get("TimeLimit.truncated", False))
-            self._episodes.append(self.metric_fn(self._steps, full))
-            self._steps = []
+        self.logger.record("time/total_timesteps", self.num_timesteps, exclude="tensorboard")
+        self.logger.dump(self.num_timesteps)
+        self.curve.add(self.num_timesteps, mean_reward, metrics)
+        if mean_reward > self.best_mean_reward:
+            if self.best_model_save_path is not None:
+                self.model.save(str(Path(self.best_model_save_path) / "best_model"))
+            self.best_mean_reward = mean_reward
+            if self.callback_on_new_best is not None:
+                return self.callback_on_new_best.on_step()
+        return True
 
 
 class LearningCurve:
@@ -529,13 +532,23 @@ class LearningCurve:
         tmp.replace(self.path)
 
 
+def training_episodes(policy, env_id: str, episodes: int, env: gym.Env | None = None):
+    """The episodes the evaluations during training score: seeds ``EVAL_SEED + i`` (the
+    validation split's first) with commands spread evenly over the range
+    (``command_grid``), as ``python -m eval --split validation`` plays them; in batch where
+    eval batches them. ``env`` plays them one by one (else ``policy.make_env()``)."""
+    own = env is None
+    env = policy.make_env() if own else env
+    grid = command_grid(env, episodes)
+    runs_ = run_seeded(policy, env_id, [EVAL_SEED + i for i in range(episodes)], grid, env)
+    if own:
+        env.close()
+    return runs_
+
+
 def score_episodes(env: gym.Env, policy, env_id: str, episodes: int) -> dict:
-    """Mean return and task metrics of ``policy`` on the training evaluations' episodes:
-    ``env`` seeded once with ``EVAL_SEED`` (the later resets continue its stream, as in
-    SB3's DummyVecEnv), the commands spread over the range (``CommandCycle``)."""
-    env = CommandCycle(env, episodes)
-    runs_ = [run_episode(env, policy, env_id, EVAL_SEED if i == 0 else None, None)
-             for i in range(episodes)]
+    """Mean return and task metrics of ``policy`` on ``training_episodes``."""
+    runs_ = training_episodes(policy, env_id, episodes, env)
     env.close()
     summary = summarize(runs_, env_id)
     return {"return": summary["return_mean"],
