@@ -125,3 +125,78 @@ class ResidualVectorWrapper(gym.vector.VectorWrapper):
             self.controllers[i].reset()
         info["action_baseline"], info["action_total"] = baseline, total
         return observation, reward, terminated, truncated, info
+
+
+class ActionRepeat(gym.Wrapper):
+    """Apply each action for ``repeat`` env steps, or until the episode ends: the agent
+    acts at the env's control rate divided by ``repeat`` (for this suite's 250-500 Hz
+    tasks, 50 Hz at ``repeat = 10``), and sees episodes ``repeat`` times shorter.
+
+    ``step`` returns the last step's observation, flags and info, and the sum of the
+    rewards of the steps it took (undiscounted), with that count in
+    ``info["repeated_steps"]``. The episodes are those of a policy that holds each action
+    for ``repeat`` steps in the bare env (``HeldActions``), which is how a policy trained
+    through this wrapper is evaluated, step by step.
+
+    Args:
+        env: the env (a residual wrapper inside it recomputes its baseline every step,
+            holding only the learned part).
+        repeat: env steps per action, >= 1.
+    """
+
+    def __init__(self, env: gym.Env, repeat: int):
+        super().__init__(env)
+        self.repeat = check_repeat(repeat)
+
+    def step(self, action):
+        total = 0.0
+        for taken in range(1, self.repeat + 1):
+            observation, reward, terminated, truncated, info = self.env.step(action)
+            total += float(reward)
+            if terminated or truncated:
+                break
+        info["repeated_steps"] = taken
+        return observation, total, terminated, truncated, info
+
+
+def check_repeat(repeat) -> int:
+    """An action repeat: an int >= 1 (``ValueError`` naming it)."""
+    if isinstance(repeat, bool) or not isinstance(repeat, (int, np.integer)) or repeat < 1:
+        raise ValueError(f"action_repeat must be an int >= 1, got {repeat!r}")
+    return int(repeat)
+
+
+class HeldActions:
+    """Per episode (or per sub-env of a batch), which steps take a new action when each is
+    held for ``repeat`` steps: ``due()`` is True on steps 0, repeat, 2 repeat, ... of the
+    episode (``ActionRepeat``'s decisions), and ``hold(actions)`` gives the actions to
+    apply: the new ones where due, else the held ones.
+
+    Args:
+        repeat: steps per action, >= 1.
+        n: the number of episodes run side by side (rows of the actions).
+    """
+
+    def __init__(self, repeat: int, n: int = 1):
+        self.repeat = check_repeat(repeat)
+        self._step = np.zeros(n, dtype=np.int64)
+        self._held: np.ndarray | None = None
+
+    def due(self) -> np.ndarray:
+        """Which rows take a new action at this step."""
+        return self._step % self.repeat == 0
+
+    def hold(self, actions: np.ndarray | None) -> np.ndarray:
+        """The actions applied at this step (``actions``: new ones for every row, of
+        which the due rows are taken; None when no row is due); advances every row by one
+        step."""
+        due = self.due()
+        if due.any():
+            if actions is None:
+                raise ValueError("hold(None) on a step where a new action is due")
+            if self._held is None:
+                self._held = np.array(actions, copy=True)
+            else:
+                self._held[due] = np.asarray(actions)[due]
+        self._step += 1
+        return self._held.copy()

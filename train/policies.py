@@ -22,6 +22,7 @@ import numpy as np
 
 import hopper_envs  # noqa: F401  (registers the environments)
 from baselines.residual import BaselineResidual
+from hopper_envs.wrappers import HeldActions
 from hopper_envs.tasks import task
 from train.runs import run_folder_of
 
@@ -320,11 +321,29 @@ class LearnedPolicy(Policy):
     def make_vector_env(self, num_envs: int, **make_kwargs):
         return self.loaded.make_vector_env(num_envs, **make_kwargs)
 
+    @property
+    def action_repeat(self) -> int:
+        """Env steps per action of the run (``python -m train --action-repeat``)."""
+        return int(self.loaded.meta.get("action_repeat", 1))
+
+    def reset(self, env, seed):
+        self._held = HeldActions(self.action_repeat)
+
     def act(self, env, observation):
-        return self.loaded.act(observation)
+        if self.action_repeat == 1:
+            return self.loaded.act(observation)
+        if not self._held.due()[0]:
+            return self._held.hold(None)[0]
+        return self._held.hold(self.loaded.act(observation)[None])[0]
+
+    def reset_batch(self, venv, seeds):
+        self._held_batch = HeldActions(self.action_repeat, venv.num_envs)
 
     def act_batch(self, venv, observations):
-        return self.loaded.act_batch(observations)
+        if self.action_repeat == 1:
+            return self.loaded.act_batch(observations)
+        held = self._held_batch
+        return held.hold(self.loaded.act_batch(observations) if held.due().any() else None)
 
 
 class SeedGroup(Policy):

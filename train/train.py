@@ -37,6 +37,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from hopper_envs.protocol import check_seeds, first_seed
 from hopper_envs.rollout import command_grid, run_seeded, summarize
+from hopper_envs.wrappers import ActionRepeat
 from train.imitate import ImitationSettings, actor_parameters, clone
 from train.vec_env import VEC_KINDS, default_vec, has_native, make_venv
 from train import policies, runs, zoo
@@ -44,10 +45,12 @@ from train import policies, runs, zoo
 #: keys of config.yml that are ours or rl-zoo's, not the algorithm's constructor's
 #: (``residual_scale``: the scale of a residual run, recorded with its block)
 #: (``residual_zero_init``, ``residual_warmup_steps``, ``critic_warmup_steps``: see
-#: ``zero_residual_output`` and ``CriticWarmup``; ``imitate``: ``train.imitate``)
+#: ``zero_residual_output`` and ``CriticWarmup``; ``imitate``: ``train.imitate``;
+#: ``action_repeat``: ``hopper_envs.wrappers.ActionRepeat``)
 _NON_ALGO_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "residual_scale",
                   "env_kwargs", "policy_kwargs", "residual_zero_init",
-                  "residual_warmup_steps", "critic_warmup_steps", "imitate")
+                  "residual_warmup_steps", "critic_warmup_steps", "imitate",
+                  "action_repeat")
 #: seed of the evaluations during training: the first validation seed (model selection's
 #: split, hopper_envs/protocol.py); eval's test seeds start at 10000
 EVAL_SEED = first_seed("validation")
@@ -78,6 +81,7 @@ class Args:
     residual_warmup: int | None = None
     imitate: bool = False
     critic_warmup: int | None = None
+    action_repeat: int | None = None
     hyperparams: list[str] | None = None
     engine: str = "sb3"
     num_env_runners: int | None = None
@@ -124,6 +128,10 @@ def parse_args(argv=None) -> Args:
                    help="clone the baseline (DAgger, train/imitate.py) into the policy "
                         "before PPO: a plain network that starts as the controller; "
                         "settings with --hyperparams 'imitate={steps: 100000, rounds: 4}'")
+    p.add_argument("--action-repeat", type=int, default=None, metavar="K",
+                   help="apply each action for K env steps (the agent acts at the env's "
+                        "rate / K; --timesteps and the block's counts are the agent's "
+                        "steps); evaluation holds each action for K steps")
     p.add_argument("--critic-warmup", type=int, default=None, metavar="STEPS",
                    help="with --imitate: freeze the actor for the first STEPS env steps "
                         "while the critic learns the clone's value, then train both")
@@ -160,6 +168,13 @@ def parse_args(argv=None) -> Args:
                 f"{'--residual' if args.residual else '--algo ' + args.algo}")
     if args.critic_warmup is not None and not args.imitate:
         p.error("--critic-warmup needs --imitate (a residual run's is --residual-warmup)")
+    if args.action_repeat is not None and args.action_repeat < 1:
+        p.error(f"--action-repeat must be >= 1, got {args.action_repeat}")
+    if (args.action_repeat or 1) > 1 and (args.imitate or args.vec == "native"
+                                          or args.engine != "sb3"):
+        p.error("--action-repeat trains through a wrapper of the single env: not with "
+                + ("--imitate" if args.imitate else "--vec native" if args.vec == "native"
+                   else f"--engine {args.engine}"))
     if args.critic_warmup is not None and args.critic_warmup < 0:
         p.error(f"--critic-warmup must be >= 0, got {args.critic_warmup}")
     try:  # a run's seed (its sub-envs': seed + i, checked with n_envs) is a training seed
@@ -231,6 +246,8 @@ def new_run_folder(args, argv, config: dict, tag: str, saved_args: dict,
         "residual": args.residual,
         "residual_scale": config["residual_scale"] if args.residual else 0.0,
         "env_kwargs": config.get("env_kwargs") or {}, "seed": args.seed,
+        **({"action_repeat": config["action_repeat"]} if config.get("action_repeat", 1) > 1
+           else {}),
         "n_timesteps": config["n_timesteps"],
     }, indent=2) + "\n")
     return run_dir
@@ -342,6 +359,8 @@ def main(argv=None) -> Path:
             config["residual_warmup_steps"] = args.residual_warmup
         if args.critic_warmup is not None:
             config["critic_warmup_steps"] = args.critic_warmup
+        if args.action_repeat is not None:
+            config["action_repeat"] = args.action_repeat
         if args.imitate:
             try:
                 config["imitate"] = asdict(ImitationSettings.from_config(config["imitate"]))
@@ -357,12 +376,15 @@ def main(argv=None) -> Path:
     env_kwargs = config.get("env_kwargs") or {}
     scale = config["residual_scale"] if args.residual else 0.0
 
+    repeat = int(config.get("action_repeat", 1))
+
     def env_fn():
-        return policies.make_env(args.env, env_kwargs, args.residual, scale)
+        env = policies.make_env(args.env, env_kwargs, args.residual, scale)
+        return ActionRepeat(env, repeat) if repeat > 1 else env
 
     normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
         else None
-    vec = args.vec or default_vec(args.env, config["n_envs"])
+    vec = args.vec or ("dummy" if repeat > 1 else default_vec(args.env, config["n_envs"]))
     try:
         venv = make_venv(vec, args.env, config["n_envs"], args.seed, env_fn, env_kwargs,
                          args.residual, scale)
