@@ -31,8 +31,8 @@ table gives env steps/s, also as a ratio to the same raw single-thread limit:
 * ``residual 64``: the residual vector env (looped, a baseline per sub-env) at N = 64 with
   batched inference of a shipped residual policy (or a fresh PPO policy);
 
-and, per task, the seconds of ``python -m eval``'s 20 episodes of a shipped learned policy
-against the baseline's (``--eval-episodes``).
+and, per task, the seconds of ``python -m eval``'s 20 episodes of each shipped learned
+policy against the baseline's (``--eval-episodes``).
 
 ``--rllib`` adds PPO end to end on Ray RLlib (``train/rllib.py``) with 1 and 2 env runners
 against SB3's PPO on the native vector env, in the same run (needs the ``rllib`` extra).
@@ -257,19 +257,22 @@ def time_residual_vector(env_id: str, steps: int, n: int = 64) -> float:
 
 
 def time_eval(env_id: str, episodes: int) -> dict:
-    """Seconds of ``python -m eval``'s ``episodes`` episodes: the baseline and the first
-    shipped learned policy."""
+    """Seconds of ``python -m eval``'s ``episodes`` episodes of the baseline and of every
+    shipped learned policy (its first training seed), by policy name."""
     from eval.evaluate import evaluate
     from train.policies import resolve
 
     out = {}
     names = ["baseline"] if task(env_id).baseline is not None else []
-    for spec in names + (["shipped"] if task(env_id).unshipped is None else []):
-        policy = resolve(env_id, spec)[0]
+    if task(env_id).unshipped is None:
+        names += [p.name for p in resolve(env_id, "shipped")]
+    for name in names:
+        policy = resolve(env_id, "shipped" if name != "baseline" else "baseline")
+        policy = next(p for p in policy if p.name == name)
         policy = getattr(policy, "members", [policy])[0]  # one seed of a several-seed policy
         t = time.perf_counter()
         evaluate(env_id, policy, episodes, 10_000, progress=False)
-        out["learned" if spec == "shipped" else "baseline"] = time.perf_counter() - t
+        out[name] = time.perf_counter() - t
     return out
 
 
@@ -375,12 +378,12 @@ def main(argv=None) -> int:
     if args.vector and args.policy and args.eval_episodes > 0:
         timings = {env_id: time_eval(env_id, args.eval_episodes)
                    for env_id in args.env or hopper_envs.ENV_IDS}
-        print(f"\n| env | eval: {args.eval_episodes} episodes of the baseline (s) | of a "
-              "learned policy (s) | learned / baseline |\n|---|---|---|---|")
+        print(f"\n| env | policy | eval: {args.eval_episodes} episodes (s) | / baseline |"
+              "\n|---|---|---|---|")
         for env_id, t in timings.items():
-            ratio = (f"{t['learned'] / t['baseline']:.2f}" if len(t) == 2 else "-")
-            cells = [f"{t[k]:.1f}" if k in t else "-" for k in ("baseline", "learned")]
-            print(f"| {env_id.split('/')[-1]} | {cells[0]} | {cells[1]} | {ratio} |")
+            for name, seconds in t.items():
+                ratio = f"{seconds / t['baseline']:.2f}" if "baseline" in t else "-"
+                print(f"| {env_id.split('/')[-1]} | {name} | {seconds:.1f} | {ratio} |")
         results["eval_seconds"] = timings
     if args.rllib:
         results["rllib"] = bench_rllib(args.env or hopper_envs.ENV_IDS, args.ppo_steps)

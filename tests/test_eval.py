@@ -190,8 +190,9 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
     for key in ("native 64", "batch 64", "async 16", "residual 64", "ppo dummy",
                 "ppo native", "ppo native 64"):
         assert vector[key] > 0, key
-    assert set(results["eval_seconds"]["hopper_envs/VerticalHop-v0"]) == {"baseline",
-                                                                         "learned"}
+    timed = results["eval_seconds"]["hopper_envs/VerticalHop-v0"]
+    assert set(timed) == {"baseline", "ppo_clone", "ppo_residual", "ppo_scratch"}
+    assert all(seconds > 0 for seconds in timed.values())
 
 
 def test_gif_recorder_writes_a_small_animated_gif(tmp_path):
