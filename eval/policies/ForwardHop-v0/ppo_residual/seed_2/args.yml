@@ -2,15 +2,15 @@ env: hopper_envs/ForwardHop-v0
 algo: ppo
 residual: true
 seed: 2
-timesteps: null
+timesteps: 100000
 n_envs: null
 n_steps: null
 batch_size: null
 resume: null
 log_dir: runs
-run_name: FH_res_zero_warm__2
-checkpoint_freq: 100000
-eval_freq: 100000
+run_name: FH_res_ar10__2
+checkpoint_freq: 20000
+eval_freq: 10000
 eval_episodes: 4
 keep_checkpoints: 10
 progress_bar: false
@@ -18,8 +18,13 @@ verbose: 0
 threads: 1
 vec: null
 residual_zero_init: true
-residual_warmup: 100000
-hyperparams: null
+residual_warmup: 10000
+imitate: false
+critic_warmup: null
+action_repeat: 10
+hyperparams:
+- gamma=0.98
+- n_steps=512
 engine: sb3
 num_env_runners: null
 num_envs_per_runner: null
