@@ -113,7 +113,9 @@ def deterministic_actions(model, observations: np.ndarray) -> np.ndarray:
     from stable_baselines3.common.distributions import DiagGaussianDistribution
     from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
 
-    policy = model.policy
+    policy = getattr(model, "policy", None)
+    if policy is None:  # not an SB3 model (train.rllib's RLlibModel): its own predict
+        return model.predict(observations, deterministic=True)[0]
     if policy.training:
         policy.set_training_mode(False)
     space = policy.action_space
