@@ -34,6 +34,7 @@ import numpy as np
 
 from hopper_envs.analytic import slip
 from hopper_envs.envs.hop_tracker import COMPRESSION, FLIGHT
+from hopper_envs.ops import SCALAR
 
 
 @dataclass(frozen=True)
@@ -54,7 +55,9 @@ class ApexPump:
 
     The compression-phase piece of ``EnergyPumpingController``, shared with the forward
     hopping baseline: a feed-forward limit-cycle radius from the apex command and a per-hop
-    integral correction of it.
+    integral correction of it. Written over ``ops`` (``hopper_envs.ops``): its state and
+    arguments are one simulation's floats, or a batch's ``(num_envs,)`` arrays
+    (``baselines.batch``).
     """
 
     def __init__(self, physics, gains: EnergyPumpingGains):
@@ -73,37 +76,47 @@ class ApexPump:
         self.correction = 0.0  # m, added to the feed-forward ||x||*
         self._hops_seen = 0
 
-    def feedforward_cycle(self, target_height: float, standing_height: float) -> float:
+    def batch_state(self) -> dict:
+        """The episode state, as ``baselines.batch`` stacks it."""
+        return {"correction": self.correction, "_hops_seen": self._hops_seen}
+
+    def set_batch_state(self, state: dict) -> None:
+        self.correction, self._hops_seen = state["correction"], state["_hops_seen"]
+
+    def feedforward_cycle(self, target_height: float, standing_height: float,
+                          ops=SCALAR) -> float:
         """||x||* (m) that the sec. 7 model predicts for the commanded apex height."""
         apex_over_touchdown = target_height + standing_height
         dw = slip.drop_compression(self.mass, self.stiffness, apex_over_touchdown,
-                                   self.gravity)
+                                   self.gravity, ops)
         return dw - self.static_compression
 
-    def observe(self, hops, target_height: float) -> None:
+    def observe(self, hops, target_height: float, ops=SCALAR) -> None:
         """Per-hop correction: call every control step; acts once per new apex."""
-        if hops.hop_count == self._hops_seen:
+        new = hops.hop_count != self._hops_seen
+        if not ops.any(new):
             return
         g = self.gains
         self._hops_seen = hops.hop_count
         error = target_height - hops.last_apex  # m of apex height
         # d(apex)/d(||x||) from eq. (75): k dw / (m g) - 1
-        dw = self.feedforward_cycle(target_height, hops.standing_height) \
+        dw = self.feedforward_cycle(target_height, hops.standing_height, ops) \
             + self.static_compression
         slope = self.stiffness * dw / (self.mass * self.gravity) - 1.0
-        self.correction = float(np.clip(self.correction + g.k_i * error / slope,
-                                        -g.correction_limit, g.correction_limit))
+        corrected = ops.minimum(ops.maximum(self.correction + g.k_i * error / slope,
+                                            -g.correction_limit), g.correction_limit)
+        self.correction = ops.where(new, corrected, self.correction)
 
     def compression_torque(self, physics, target_height: float,
-                           standing_height: float) -> float:
+                           standing_height: float, ops=SCALAR) -> float:
         """Tail torque of eq. (57), N m."""
         g = self.gains
-        cycle = max(0.0, self.feedforward_cycle(target_height, standing_height)
-                    + self.correction)
+        cycle = ops.maximum(0.0, self.feedforward_cycle(target_height, standing_height, ops)
+                            + self.correction)
         k_t = slip.pumping_gain(cycle, self.beta, self.omega, g.epsilon)
         x1 = physics.leg_deflection() + self.static_compression
         x2 = physics.leg_rate() / self.omega
-        return -self.mass * self.tail_length * k_t * x2 / (math.hypot(x1, x2) + g.epsilon)
+        return -self.mass * self.tail_length * k_t * x2 / (ops.hypot(x1, x2) + g.epsilon)
 
 
 class EnergyPumpingController:
@@ -112,7 +125,8 @@ class EnergyPumpingController:
     ``act(env)`` (the ``baselines.Controller`` protocol) reads the unwrapped env's physics
     accessors (``env.physics``), its hop tracker (``env.hops``) and command
     (``env.target_height``) and returns a normalised action; it never writes simulation
-    state.
+    state. It is written over ``env.ops``, so it also acts on a vector env's whole batch
+    at once (``baselines.batch.BatchController``).
     """
 
     def __init__(self, env, gains: EnergyPumpingGains = EnergyPumpingGains()):
@@ -130,19 +144,27 @@ class EnergyPumpingController:
         """Forget the per-hop correction (call at every env reset)."""
         self.pump.reset()
 
+    def batch_state(self) -> dict:
+        """The episode state (the pump's correction), as ``baselines.batch`` stacks it."""
+        return self.pump.batch_state()
+
+    def set_batch_state(self, state: dict) -> None:
+        self.pump.set_batch_state(state)
+
     def feedforward_cycle(self, target_height: float, standing_height: float) -> float:
         """||x||* (m) that the sec. 7 model predicts for the commanded apex height."""
         return self.pump.feedforward_cycle(target_height, standing_height)
 
     def act(self, env) -> np.ndarray:
-        p, hops, g = env.physics, env.hops, self.gains
-        self.pump.observe(hops, env.target_height)
-        if hops.phase == FLIGHT:
-            tau = -g.k_tp * (p.tail_angle() - g.tail_rest) - g.k_td * p.tail_rate()
-        elif hops.phase == COMPRESSION:
-            tau = self.pump.compression_torque(p, env.target_height, hops.standing_height)
-        else:
-            tau = -g.k_tm * p.tail_rate()
-        action = np.zeros(self._nu, dtype=np.float32)
-        action[self._tail_index] = np.clip(tau / self.tail_limit, -1.0, 1.0)
+        p, hops, g, ops = env.physics, env.hops, self.gains, env.ops
+        self.pump.observe(hops, env.target_height, ops)
+        tail_angle, tail_rate = p.tail_angle(), p.tail_rate()
+        flight = -g.k_tp * (tail_angle - g.tail_rest) - g.k_td * tail_rate
+        compression = self.pump.compression_torque(p, env.target_height,
+                                                   hops.standing_height, ops)
+        thrust = -g.k_tm * tail_rate
+        tau = ops.where(hops.phase == FLIGHT, flight,
+                        ops.where(hops.phase == COMPRESSION, compression, thrust))
+        action = np.zeros(np.shape(tau) + (self._nu,), dtype=np.float32)
+        action[..., self._tail_index] = np.clip(tau / self.tail_limit, -1.0, 1.0)
         return action

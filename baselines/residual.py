@@ -5,6 +5,8 @@ from __future__ import annotations
 import gymnasium as gym
 
 import baselines
+from baselines.batch import BatchController, acts_on_batches
+from hopper_envs.tasks import load_reference, task
 from hopper_envs.wrappers import ResidualVectorWrapper, ResidualWrapper
 
 
@@ -38,9 +40,20 @@ class BaselineResidual(ResidualWrapper):
 
 def make_residual_vector(env_id: str, num_envs: int, scale: float,
                          **kwargs) -> ResidualVectorWrapper:
-    """``gym.make_vec(env_id, num_envs, looped=True)`` with the residual on the env's
-    baseline, one controller per sub-env: ``num_envs`` ``BaselineResidual`` envs, bit for
-    bit, in one ``mujoco.batch``."""
-    venv = gym.make_vec(env_id, num_envs=num_envs, looped=True, **kwargs)
-    controllers = [baselines.make_baseline(env_id, env) for env in venv.unwrapped.envs]
+    """``gym.make_vec(env_id, num_envs)`` with the residual on the env's baseline:
+    ``num_envs`` ``BaselineResidual`` envs, bit for bit, in one ``mujoco.batch``.
+
+    A baseline that acts on batches (``baselines.batch.acts_on_batches``) runs once per step
+    on the vector env's arrays (``BatchController``); the others run one controller per
+    sub-env on a looped vector env."""
+    spec = task(env_id)
+    on_arrays = (spec.vector_entry_point is not None and spec.baseline is not None
+                 and acts_on_batches(load_reference(spec.baseline)))
+    venv = gym.make_vec(env_id, num_envs=num_envs, looped=not on_arrays, **kwargs)
+    inner = venv.unwrapped
+    if on_arrays:
+        controllers = BatchController(baselines.make_baseline(env_id, inner.envs[0]),
+                                      num_envs)
+    else:
+        controllers = [baselines.make_baseline(env_id, env) for env in inner.envs]
     return ResidualVectorWrapper(venv, controllers, scale)

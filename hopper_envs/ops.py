@@ -19,12 +19,17 @@ Vector quantities (a quaternion, a tail state) are held as arrays, ``(k,)`` for 
 simulation and ``(num_envs, k)`` for a batch; ``ops.unpack`` gives their ``k`` components
 (floats, or ``(num_envs,)`` arrays) for the arithmetic, and ``ops.pack`` puts components
 back into the array. ``sqrt`` is correctly rounded in both (IEEE 754), and ``ARRAY.atan2``
-maps ``math.atan2`` over the entries, as ``exp``.
+maps ``math.atan2`` over the entries, as ``exp`` (and ``hypot``, ``math.hypot``; ``pow``,
+Python's ``x ** k``, which for ``k = 2`` differs from numpy's square in about one case in a
+thousand).
+``minimum``/``maximum`` are Python's ``min``/``max`` on floats; ``any`` tells whether a
+flag (or any entry of a batch's flags) is set, for a branch that the whole batch can skip.
 """
 
 from __future__ import annotations
 
 import math
+import operator
 from types import SimpleNamespace
 
 import numpy as np
@@ -43,6 +48,16 @@ def _array_atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
                        count=len(y))
 
 
+def _array_hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.fromiter(map(math.hypot, x.tolist(), y.tolist()), dtype=np.float64,
+                       count=len(x))
+
+
+def _array_pow(x: np.ndarray, exponent) -> np.ndarray:
+    return np.fromiter(map(pow, x.tolist(), [exponent] * len(x)), dtype=np.float64,
+                       count=len(x))
+
+
 def _scalar_pack(components) -> np.ndarray:
     return np.array(components, dtype=np.float64)
 
@@ -57,9 +72,11 @@ def _array_unpack(array: np.ndarray) -> tuple[np.ndarray, ...]:
 
 #: one simulation: Python floats and bools
 SCALAR = SimpleNamespace(where=_scalar_where, exp=math.exp, sqrt=math.sqrt, atan2=math.atan2,
-                         minimum=min, round=round, unpack=np.ndarray.tolist,
-                         pack=_scalar_pack, name="scalar")
+                         hypot=math.hypot, pow=operator.pow, minimum=min, maximum=max,
+                         any=bool, round=round, unpack=np.ndarray.tolist, pack=_scalar_pack,
+                         name="scalar")
 #: a batch: numpy arrays of shape (num_envs,)
 ARRAY = SimpleNamespace(where=np.where, exp=_array_exp, sqrt=np.sqrt, atan2=_array_atan2,
-                        minimum=np.minimum, round=np.round, unpack=_array_unpack,
+                        hypot=_array_hypot, pow=_array_pow, minimum=np.minimum,
+                        maximum=np.maximum, any=np.any, round=np.round, unpack=_array_unpack,
                         pack=_array_pack, name="array")

@@ -73,27 +73,46 @@ class ResidualWrapper(gym.Wrapper):
 
 
 class ResidualVectorWrapper(gym.vector.VectorWrapper):
-    """``ResidualWrapper`` for a looped native vector env (``hopper_envs.envs.vector``,
-    ``looped=True``): sub-env ``i``'s controller acts on that sub-env's own single env
-    (``venv.envs[i]``), which a looped vector env keeps current. Each sub-env gets what
-    ``ResidualWrapper`` would give it, bit for bit; a sub-env that resets in this step
-    (``NEXT_STEP`` autoreset) ignores its action, and its controller restarts.
+    """``ResidualWrapper`` for a native vector env (``hopper_envs.envs.vector``). Each
+    sub-env gets what ``ResidualWrapper`` would give it, bit for bit; a sub-env that resets
+    in this step (``NEXT_STEP`` autoreset) ignores its action, and its controller restarts.
+
+    The baseline runs in one of two ways:
+
+    * on a vector env whose task logic runs on arrays, one ``baselines.batch.
+      BatchController`` acts on its batch view (``venv.view``) for all sub-envs at once;
+    * on a looped vector env (``looped=True``), one controller per sub-env acts on that
+      sub-env's own single env (``venv.envs[i]``), which a looped vector env keeps current.
 
     Args:
-        venv: the looped vector env.
-        controllers: one baseline controller per sub-env, bound to ``venv.envs[i]``.
+        venv: the native vector env.
+        controllers: a ``BatchController`` of ``num_envs`` rows (a vector env on arrays),
+            or one baseline controller per sub-env, bound to ``venv.envs[i]`` (a looped
+            one).
         scale: residual scale, >= 0, in units of the normalised action.
     """
 
     def __init__(self, venv, controllers, scale: float = 0.3):
         super().__init__(venv)
-        if not getattr(venv.unwrapped, "looped", False):
-            raise ValueError("venv must be a looped native vector env "
-                             "(gym.make_vec(..., looped=True)): the baselines act on its "
-                             "sub-envs' single envs")
-        if len(controllers) != venv.num_envs:
-            raise ValueError(f"controllers: {len(controllers)} for {venv.num_envs} sub-envs")
-        self.controllers = list(controllers)
+        inner = venv.unwrapped
+        self.batched = hasattr(controllers, "act") and hasattr(controllers, "num_envs")
+        if self.batched:
+            if getattr(inner, "view", None) is None:
+                raise ValueError("a BatchController needs a vector env whose task logic "
+                                 "runs on arrays (gym.make_vec(..., looped=False))")
+            if controllers.num_envs != venv.num_envs:
+                raise ValueError(f"controllers: a BatchController of "
+                                 f"{controllers.num_envs} rows for {venv.num_envs} sub-envs")
+        else:
+            if not getattr(inner, "looped", False):
+                raise ValueError("venv must be a looped native vector env "
+                                 "(gym.make_vec(..., looped=True)) for one controller per "
+                                 "sub-env: the baselines act on its sub-envs' single envs")
+            controllers = list(controllers)
+            if len(controllers) != venv.num_envs:
+                raise ValueError(f"controllers: {len(controllers)} for {venv.num_envs} "
+                                 "sub-envs")
+        self.controllers = controllers
         self.scale = check_scale(scale)
 
     def set_scale(self, scale: float) -> None:
@@ -104,25 +123,37 @@ class ResidualVectorWrapper(gym.vector.VectorWrapper):
     def reset(self, *, seed=None, options=None):
         observation, info = self.env.reset(seed=seed, options=options)
         mask = None if options is None else options.get("reset_mask")
+        self._reset_controllers(mask)
+        return observation, info
+
+    def _reset_controllers(self, mask) -> None:
+        if self.batched:
+            self.controllers.reset(mask)
+            return
         for i, controller in enumerate(self.controllers):
             if mask is None or mask[i]:
                 controller.reset()
-        return observation, info
 
     def step(self, actions):
         learned = check_learned(actions, self.action_space.shape)
         inner = self.env.unwrapped
         resetting = inner.autoresetting
         acting = inner.active & ~resetting  # (a sub-env set inactive does not move)
-        baseline = np.zeros(learned.shape, dtype=np.float32)
-        total = np.zeros(learned.shape, dtype=np.float32)
-        for i, controller in enumerate(self.controllers):
-            if acting[i]:
-                baseline[i] = controller.act(inner.envs[i])
-                total[i] = residual_action(baseline[i], learned[i], self.scale)
+        if self.batched:
+            baseline = np.where(acting[:, None], self.controllers.act(inner.view),
+                                np.float32(0.0))
+            total = np.where(acting[:, None],
+                             residual_action(baseline, learned, self.scale), np.float32(0.0))
+        else:
+            baseline = np.zeros(learned.shape, dtype=np.float32)
+            total = np.zeros(learned.shape, dtype=np.float32)
+            for i, controller in enumerate(self.controllers):
+                if acting[i]:
+                    baseline[i] = controller.act(inner.envs[i])
+                    total[i] = residual_action(baseline[i], learned[i], self.scale)
         observation, reward, terminated, truncated, info = self.env.step(total)
-        for i in np.flatnonzero(resetting & inner.active):
-            self.controllers[i].reset()
+        if (resetting & inner.active).any():
+            self._reset_controllers(resetting & inner.active)
         info["action_baseline"], info["action_total"] = baseline, total
         return observation, reward, terminated, truncated, info
 

@@ -303,3 +303,19 @@ def test_info_reports_the_models_gravity_for_the_cost_of_transport():
     env = gym.make("hopper_envs/BipedWalkHZD-v0")
     _, info = env.reset(seed=0)
     assert info["gravity"] == 9.81 == -env.unwrapped.model.opt.gravity[2]
+
+
+def test_generated_model_over_rows_is_each_state_bit_for_bit():
+    """``baselines.hzd.rows.over_rows``: the generated D(q) and H(q, q_dot) on a batch's
+    rows equal the single state's, to the last bit (Python's x ** 2 and math.cos/sin, not
+    numpy's, in both)."""
+    from baselines.hzd.rows import over_rows
+
+    rng = np.random.default_rng(3)
+    q, qd = rng.uniform(-1.5, 1.5, (200, 5)), rng.uniform(-6.0, 6.0, (200, 5))
+    p = RabbitModel().p
+    mass = over_rows(gen.pinned_mass_matrix)(q, p)
+    bias = over_rows(gen.pinned_bias)(q, qd, p)
+    assert mass.shape == (200, 5, 5) and bias.shape == (200, 5, 1)
+    assert np.array_equal(mass, [gen.pinned_mass_matrix(x, p) for x in q])
+    assert np.array_equal(bias, [gen.pinned_bias(x, v, p) for x, v in zip(q, qd)])

@@ -241,37 +241,63 @@ def test_training_on_native_and_dummy_gives_the_same_policy(tmp_path, residual):
     assert all(np.array_equal(a, b) for a, b in zip(*weights))
 
 
-def test_residual_vector_env_is_n_residual_envs_bit_for_bit():
+#: the baselines that act on a batch view's arrays (the others act on a looped batch)
+ON_ARRAYS = ("hopper_envs/VerticalHop-v0", "hopper_envs/BipedWalkHZDPerturbed-v0")
+
+
+@pytest.mark.parametrize("env_id", [*ON_ARRAYS, "hopper_envs/ForwardHop-v0",
+                                    "hopper_envs/TailReorient3D-v0"])
+def test_residual_vector_env_is_n_residual_envs_bit_for_bit(env_id):
     from baselines.residual import BaselineResidual, make_residual_vector
 
-    for env_id in (NATIVE[1], "hopper_envs/TailReorient3D-v0"):
-        n = 2
-        venv = make_residual_vector(env_id, n, 0.3, max_episode_steps=120)
-        envs = [BaselineResidual(gym.make(env_id, max_episode_steps=120), 0.3)
-                for _ in range(n)]
-        obs, _ = venv.reset(seed=5)
-        assert np.array_equal(obs, np.array([e.reset(seed=5 + i)[0]
-                                             for i, e in enumerate(envs)]))
-        rng = np.random.default_rng(1)
-        autoreset, ends = [False] * n, 0
-        for t in range(400):
-            a = rng.uniform(-1, 1, venv.action_space.shape).astype(np.float32)
-            obs, reward, terminated, truncated, info = venv.step(a)
-            for i, env in enumerate(envs):
-                if autoreset[i]:
-                    o, r, autoreset[i] = env.reset()[0], 0.0, False
-                else:
-                    o, r, te, tr, single = env.step(a[i])
-                    autoreset[i] = te or tr
-                    ends += autoreset[i]
-                    assert np.array_equal(single["action_total"], info["action_total"][i])
-                assert np.array_equal(o, obs[i]) and r == reward[i], (env_id, t, i)
-        assert ends >= n * 3
-        venv.close()
-    with pytest.raises(ValueError, match="looped"):
-        from hopper_envs.wrappers import ResidualVectorWrapper
+    n = 3
+    venv = make_residual_vector(env_id, n, 0.3, max_episode_steps=120)
+    assert venv.batched == (env_id in ON_ARRAYS)
+    envs = [BaselineResidual(gym.make(env_id, max_episode_steps=120), 0.3)
+            for _ in range(n)]
+    obs, _ = venv.reset(seed=5)
+    assert np.array_equal(obs, np.array([e.reset(seed=5 + i)[0]
+                                         for i, e in enumerate(envs)]))
+    rng = np.random.default_rng(1)
+    autoreset, ends = [False] * n, 0
+    for t in range(400):
+        a = rng.uniform(-1, 1, venv.action_space.shape).astype(np.float32)
+        obs, reward, terminated, truncated, info = venv.step(a)
+        for i, env in enumerate(envs):
+            if autoreset[i]:
+                o, r, autoreset[i] = env.reset()[0], 0.0, False
+                assert not info["action_total"][i].any()
+            else:
+                o, r, te, tr, single = env.step(a[i])
+                autoreset[i] = te or tr
+                ends += autoreset[i]
+                assert np.array_equal(single["action_baseline"],
+                                      info["action_baseline"][i]), (t, i)
+                assert np.array_equal(single["action_total"], info["action_total"][i])
+            assert np.array_equal(o, obs[i]) and r == reward[i], (env_id, t, i)
+    assert ends >= n * 3
+    venv.close()
 
+
+def test_residual_vector_wrapper_refuses_a_mismatched_baseline():
+    from baselines.batch import BatchController
+    from baselines.energy_pumping import EnergyPumpingController
+    from hopper_envs.wrappers import ResidualVectorWrapper
+
+    with pytest.raises(ValueError, match="looped"):
         ResidualVectorWrapper(gym.make_vec(NATIVE[0], num_envs=1), [None], 0.3)
+    looped = gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=2, looped=True)
+    batch = BatchController(EnergyPumpingController(looped.unwrapped.envs[0]), 2)
+    with pytest.raises(ValueError, match="arrays"):
+        ResidualVectorWrapper(looped, batch, 0.3)
+    on_arrays = gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=3)
+    with pytest.raises(ValueError, match="2 rows for 3 sub-envs"):
+        ResidualVectorWrapper(on_arrays, batch, 0.3)
+    from baselines.tail3d import Tail3DController
+
+    with pytest.raises(ValueError, match="does not act on batches"):
+        BatchController(Tail3DController(
+            gym.make("hopper_envs/TailReorient3D-v0").unwrapped), 2)
 
 
 @pytest.mark.parametrize("env_id, spec", [

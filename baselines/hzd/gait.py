@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from baselines.hzd.model import B, RabbitModel
+from hopper_envs.ops import SCALAR
 
 GAITS = Path(__file__).resolve().parent / "gaits"
 
@@ -44,16 +45,21 @@ H0 = np.eye(5)[1:]
 PHI = np.linalg.inv(np.vstack([H0, C]))
 
 
-def bezier(alpha: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def bezier(alpha: np.ndarray, s: float, ops=SCALAR) -> tuple[np.ndarray, np.ndarray,
+                                                               np.ndarray]:
     """Bezier polynomial with coefficients ``alpha`` (outputs x (M+1)) and its first two
-    derivatives in ``s``."""
-    m = alpha.shape[1] - 1
-    s = min(max(s, 0.0), 1.0) if np.ndim(s) == 0 else s
+    derivatives in ``s`` (clipped to [0, 1]). With ``ops=ARRAY`` (``hopper_envs.ops``)
+    for a batch: ``alpha`` is ``(n, outputs, M+1)``, ``s`` is ``(n,)`` and each result is
+    ``(n, outputs)``, row ``i`` that of ``alpha[i]`` and ``s[i]`` to the last bit."""
+    m = alpha.shape[-1] - 1
+    s = ops.minimum(ops.maximum(s, 0.0), 1.0)
+    column = (lambda x: x) if ops is SCALAR else (lambda x: x[:, None])
+
     def basis(order, k):
-        return math.comb(order, k) * s ** k * (1 - s) ** (order - k)
-    b = sum(alpha[:, k] * basis(m, k) for k in range(m + 1))
-    d1 = m * sum((alpha[:, k + 1] - alpha[:, k]) * basis(m - 1, k) for k in range(m))
-    d2 = m * (m - 1) * sum((alpha[:, k + 2] - 2 * alpha[:, k + 1] + alpha[:, k])
+        return column(math.comb(order, k) * ops.pow(s, k) * ops.pow(1 - s, order - k))
+    b = sum(alpha[..., k] * basis(m, k) for k in range(m + 1))
+    d1 = m * sum((alpha[..., k + 1] - alpha[..., k]) * basis(m - 1, k) for k in range(m))
+    d2 = m * (m - 1) * sum((alpha[..., k + 2] - 2 * alpha[..., k + 1] + alpha[..., k])
                            * basis(m - 2, k) for k in range(m - 1))
     return b, d1, d2
 

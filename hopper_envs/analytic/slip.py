@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hopper_envs.analytic import GRAVITY  # m/s^2
+from hopper_envs.ops import SCALAR
 
 
 def stance_accelerations(l: float, l_dot: float, theta: float, theta_dot: float,
@@ -34,13 +35,14 @@ def stance_accelerations(l: float, l_dot: float, theta: float, theta_dot: float,
 
 
 def drop_compression(mass: float, stiffness: float, drop_height: float,
-                     g: float = GRAVITY) -> float:
+                     g: float = GRAVITY, ops=SCALAR) -> float:
     """Maximum spring compression after a drop from ``drop_height`` above touchdown, eq. (75).
 
-    Energy balance m g (H + dw) = k dw^2 / 2 (no losses), solved for dw > 0.
+    Energy balance m g (H + dw) = k dw^2 / 2 (no losses), solved for dw > 0. ``drop_height``
+    may be a batch's array (``ops=ARRAY``, ``hopper_envs.ops``).
     """
     mg = mass * g
-    return (mg + math.sqrt(mg * mg + 2.0 * stiffness * mg * drop_height)) / stiffness
+    return (mg + ops.sqrt(mg * mg + 2.0 * stiffness * mg * drop_height)) / stiffness
 
 
 def apex_from_compression(mass: float, stiffness: float, compression: float,

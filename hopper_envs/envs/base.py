@@ -123,6 +123,13 @@ class HopperEnvBase(MujocoEnv):
     #: runs the same methods on a copy that holds arrays, with ``ARRAY``
     _ops = SCALAR
 
+    @property
+    def ops(self):
+        """The number type of the task state (``hopper_envs.ops``): ``SCALAR`` here,
+        ``ARRAY`` on a vector env's batch view. A baseline written over it acts on both
+        (``baselines.batch``)."""
+        return self._ops
+
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
         if "observation_layout" in cls.__dict__:

@@ -133,6 +133,14 @@ class BatchedVectorEnv(VectorEnv):
         return self._active.copy()
 
     @property
+    def view(self):
+        """The batch view that the task logic runs on (see the module docstring; None when
+        looped): its accessors (``physics``, ``hops``, the command) read the whole batch as
+        ``(num_envs,)`` arrays, as of the latest step. Read-only: a baseline over the
+        batch (``baselines.batch``) reads it, only the vector env advances it."""
+        return self._view
+
+    @property
     def autoresetting(self) -> np.ndarray:
         """Which sub-envs the next ``step`` resets (their episode ended), ``(num_envs,)``."""
         return self._autoreset.copy()

@@ -176,6 +176,13 @@ class BatchRabbitPhysics(RabbitPhysics):
         q = self._b["qpos"]
         return q[self._rows, legs[:, 0]], q[self._rows, legs[:, 1]]
 
+    def pinned_state(self, stance):
+        """``(n, 5)`` pinned ``q`` and ``q_dot``, row ``i`` with leg ``stance[i]`` in stance."""
+        stance = np.broadcast_to(stance, self._rows.shape)
+        rows = self._rows[:, None]
+        return (self._b["qpos"][rows, np.asarray(self._q_pinned)[stance]],
+                self._b["qvel"][rows, np.asarray(self._v_pinned)[stance]])
+
     def joint_power(self):
         torque = self._b["actuator_force"]
         return np.abs(torque * self._b["qvel"][:, self._v_joints]).sum(axis=1)
