@@ -1,6 +1,9 @@
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering
+# one torch (and BLAS) thread per test worker: the workers already fill the cores, and
+# oversubscribed intra-op threads slow small-batch inference many times over
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import gymnasium as gym  # noqa: E402
 import pytest  # noqa: E402
