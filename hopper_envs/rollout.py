@@ -89,12 +89,14 @@ BATCH_MIN_STEPS = 1000
 
 
 def batched(env_id: str, policy) -> bool:
-    """Whether ``run_seeded`` runs ``policy``'s episodes in batch: a learned policy (batched
-    inference is what pays) on a task with a native vector env and episodes of at least
-    ``BATCH_MIN_STEPS`` steps. The analytic policies run one episode at a time: a looped
-    vector env copies every simulation back to its single env at each step, for no gain in
-    inference; and a short episode (TailReorient3D's 50 steps) costs less than building a
-    batch's sub-envs and their baselines."""
+    """Whether ``run_seeded`` runs ``policy``'s episodes in batch: a policy that says so
+    (``policy.batched``: a learned one, whose batched inference is what pays, and a
+    baseline that acts on a batch view's arrays, ``baselines.batch``) on a task with a
+    native vector env and episodes of at least ``BATCH_MIN_STEPS`` steps. The other
+    analytic policies run one episode at a time: a looped vector env copies every
+    simulation back to its single env at each step, for no gain; and a short episode
+    (TailReorient3D's 50 steps) costs less than building a batch's sub-envs and their
+    baselines."""
     spec = task(env_id)
     return (getattr(policy, "batched", False) and spec.vector_entry_point is not None
             and spec.max_episode_steps >= BATCH_MIN_STEPS)

@@ -304,6 +304,7 @@ def test_residual_vector_wrapper_refuses_a_mismatched_baseline():
     ("hopper_envs/ForwardHop-v0", "shipped"), ("hopper_envs/FrontFlip-v0", "shipped"),
     ("hopper_envs/BipedWalkHZDPerturbed-v0", "shipped"),
     ("hopper_envs/VerticalHop-v0", "baseline"), ("hopper_envs/TailReorient3D-v0", "random"),
+    ("hopper_envs/BipedWalkHZDPerturbed-v0", "baseline"), ("hopper_envs/ForwardHop-v0", "baseline"),
 ])
 def test_batched_episodes_are_the_sequential_ones(env_id, spec):
     # python -m eval's batched episodes (batched inference, finished sub-envs stopped)
@@ -320,6 +321,8 @@ def test_batched_episodes_are_the_sequential_ones(env_id, spec):
         seeds = [10_000 + i for i in range(n)]
         one_by_one = [run_episode(env, policy, env_id, s, o) for s, o in zip(seeds, grid)]
         venv = policy.make_vector_env(n, max_episode_steps=limit)
+        if spec == "baseline":  # on the batch's arrays where the baseline acts on them
+            assert venv.unwrapped.looped == (env_id not in ON_ARRAYS)
         batched = run_episodes(venv, policy, env_id, seeds, grid)
         assert [e.record() for e in batched] == [e.record() for e in one_by_one]
         assert all(np.array_equal(a, b) for x, y in zip(batched, one_by_one)

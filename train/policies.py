@@ -21,9 +21,10 @@ import gymnasium as gym
 import numpy as np
 
 import hopper_envs  # noqa: F401  (registers the environments)
+from baselines.batch import BatchController, acts_on_batches
 from baselines.residual import BaselineResidual
 from hopper_envs.wrappers import HeldActions
-from hopper_envs.tasks import task
+from hopper_envs.tasks import load_reference, task
 from train.runs import run_folder_of
 
 #: the shipped policies, ``<Env>/<name>/`` run folders (in the wheel: the ``eval`` package)
@@ -235,24 +236,36 @@ class BaselinePolicy(Policy):
 
     def __init__(self, env_id: str):
         super().__init__(env_id)
-        if task(env_id).baseline is None:
+        spec = task(env_id)
+        if spec.baseline is None:
             raise ValueError(f"--policy baseline: {env_id} has no baseline")
+        #: a baseline that acts on a batch view's arrays (``baselines.batch``) runs its
+        #: evaluation episodes in batch, one controller call per step for all of them;
+        #: the others act on each sub-env's single env (a looped vector env)
+        self.batched = (spec.vector_entry_point is not None
+                        and acts_on_batches(load_reference(spec.baseline)))
+        self.needs_sub_envs = not self.batched
 
     def reset(self, env, seed):
         self.controller = task(self.env_id).make_baseline(env.unwrapped)
-
-    needs_sub_envs = True
 
     def act(self, env, observation):
         return self.controller.act(env.unwrapped)
 
     def reset_batch(self, venv, seeds):
-        self.controllers = [task(self.env_id).make_baseline(e)
-                            for e in venv.unwrapped.envs]
+        inner = venv.unwrapped
+        make = task(self.env_id).make_baseline
+        if self.batched:
+            self.controllers = BatchController(make(inner.envs[0]), venv.num_envs)
+        else:
+            self.controllers = [make(e) for e in inner.envs]
 
     def act_batch(self, venv, observations):
-        actions = np.zeros(venv.action_space.shape, dtype=np.float32)
         inner = venv.unwrapped
+        if self.batched:  # a stopped sub-env's row (maybe not finite) is not applied
+            return np.where(inner.active[:, None], self.controllers.act(inner.view),
+                            np.float32(0.0))
+        actions = np.zeros(venv.action_space.shape, dtype=np.float32)
         for i in np.flatnonzero(inner.active):  # a stopped sub-env needs no action
             actions[i] = self.controllers[i].act(inner.envs[i])
         return actions
