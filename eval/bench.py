@@ -28,8 +28,9 @@ table gives env steps/s, also as a ratio to the same raw single-thread limit:
   block, on SB3's ``DummyVecEnv`` (today's path) and on the native vector env, for
   ``--ppo-steps`` steps; and ``ppo native 64``: the same on 64 sub-envs with the block's
   rollout size (``n_steps`` = block ``n_envs * n_steps / 64``);
-* ``residual 64``: the residual vector env (looped, a baseline per sub-env) at N = 64 with
-  batched inference of a shipped residual policy (or a fresh PPO policy);
+* ``residual 64``: the residual vector env (its baseline on the batch's arrays, else one
+  per sub-env on a looped batch) at N = 64 with batched inference of a shipped residual
+  policy (or a fresh PPO policy);
 
 and, per task, the seconds of ``python -m eval``'s 20 episodes of each shipped learned
 policy against the baseline's (``--eval-episodes``).

@@ -241,7 +241,11 @@ class BaselinePolicy(Policy):
             raise ValueError(f"--policy baseline: {env_id} has no baseline")
         #: a baseline that acts on a batch view's arrays (``baselines.batch``) runs its
         #: evaluation episodes in batch, one controller call per step for all of them;
-        #: the others act on each sub-env's single env (a looped vector env)
+        #: the others act on each sub-env's single env (a looped vector env). The batch's
+        #: controller is built on the first sub-env, where ``reset`` builds one on each
+        #: episode's env: the same, as the batched baselines read no model constant that
+        #: domain randomisation changes (VerticalHop has none; the HZD controller reads
+        #: the actuator limits and its own nominal model)
         self.batched = (spec.vector_entry_point is not None
                         and acts_on_batches(load_reference(spec.baseline)))
         self.needs_sub_envs = not self.batched
