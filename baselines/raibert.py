@@ -40,6 +40,7 @@ import numpy as np
 
 from baselines.energy_pumping import ApexPump, EnergyPumpingGains
 from hopper_envs.envs.hop_tracker import COMPRESSION, FLIGHT
+from hopper_envs.ops import SCALAR
 
 
 @dataclass(frozen=True)
@@ -112,58 +113,77 @@ class RaibertController:
         self.upright_pitch = 0.0  # rad, the body pitch taken as level (2 pi after a flip)
         self._hops_seen = 0
 
+    def batch_state(self) -> dict:
+        """The episode state, as ``baselines.batch`` stacks it."""
+        return {"pump": self.pump.batch_state(), "speed_integral": self.speed_integral,
+                "speed_reference": self.speed_reference, "upright_pitch": self.upright_pitch,
+                "_hops_seen": self._hops_seen}
+
+    def set_batch_state(self, state: dict) -> None:
+        state = dict(state)
+        self.pump.set_batch_state(state.pop("pump"))
+        self.__dict__.update(state)
+
     def foot_placement(self, x_dot: float, target_speed: float, stance_time: float) -> float:
         """Forward foot offset from the hip at touchdown, m (Raibert, eq. (53))."""
         return (x_dot * stance_time / 2.0 + self.gains.k_r * (x_dot - target_speed)
                 + self.speed_integral)
 
     def touchdown_angle(self, x_dot: float, target_speed: float, stance_time: float,
-                        com_offset: float = 0.0) -> float:
+                        com_offset: float = 0.0, ops=SCALAR) -> float:
         """World leg angle at touchdown, rad (positive puts the foot behind the hip).
 
         The foot is placed ``foot_placement`` ahead of the centre of mass, which lies
         ``com_offset`` ahead of the hip (negative: behind, the tail's weight)."""
         offset = com_offset + self.foot_placement(x_dot, target_speed, stance_time)
         ratio = offset / self.leg_length
-        angle = -math.asin(max(-1.0, min(1.0, ratio)))
+        angle = -ops.asin(ops.maximum(-1.0, ops.minimum(1.0, ratio)))
         g = self.gains.max_step_angle
-        return max(-g, min(g, angle))
+        return ops.maximum(-g, ops.minimum(g, angle))
 
-    def tail_load(self, p) -> float:
+    def tail_load(self, p, ops=SCALAR) -> float:
         """Tail torque cancelling gravity and the leg's acceleration in stance, N m."""
         leg_force = -self.stiffness * p.leg_deflection() - self.damping * p.leg_rate()  # N
         tail_abs = p.body_pitch() + p.tail_angle()  # rad, from the horizontal, positive up
-        return self.gains.k_load * self.tail_moment * math.cos(tail_abs) \
-            * max(0.0, leg_force) / self.mass
+        return self.gains.k_load * self.tail_moment * ops.cos(tail_abs) \
+            * ops.maximum(0.0, leg_force) / self.mass
 
     def act(self, env) -> np.ndarray:
-        p, hops, g = env.physics, env.hops, self.gains
-        self.pump.observe(hops, g.hop_height)
+        p, hops, g, ops = env.physics, env.hops, self.gains, env.ops
+        self.pump.observe(hops, g.hop_height, ops)
         pitch, pitch_rate = p.body_pitch() - self.upright_pitch, p.body_pitch_rate()
-        if hops.hop_count != self._hops_seen:  # once per hop, at the apex
+        new = hops.hop_count != self._hops_seen
+        if ops.any(new):  # once per hop, at the apex
             self._hops_seen = hops.hop_count
             command = env.target_speed if self.target_speed is None else self.target_speed
             step = command - self.speed_reference
-            self.speed_reference += max(-g.max_speed_step, min(g.max_speed_step, step))
-            error = p.com_velocity()[0] - self.speed_reference
-            self.speed_integral = float(np.clip(self.speed_integral + g.k_ri * error,
-                                                -g.integral_limit, g.integral_limit))
-        if hops.phase == FLIGHT:
-            target = self.touchdown_angle(p.com_velocity()[0], self.speed_reference,
-                                          env.stance_estimate, p.com_offset())
-            leg = pitch + p.hip_angle()  # world leg angle (``leg_world_angle``), upright-relative
-            leg_rate = pitch_rate + p.hip_rate()
-            hip = -g.k_rp * (leg - target) - g.k_rd * leg_rate
-            tail = (g.k_fp * pitch + g.k_fd * pitch_rate
-                    - g.k_tp * (p.tail_angle() - g.tail_rest) - g.k_td * p.tail_rate())
-        else:
-            hip = g.k_hp * pitch + g.k_hd * pitch_rate
-            tail = self.tail_load(p) - g.k_ts * (p.tail_angle() - g.tail_rest)
-            if hops.phase == COMPRESSION:
-                tail += self.pump.compression_torque(p, g.hop_height, hops.standing_height)
-            else:
-                tail += -g.k_tm * (pitch_rate + p.tail_rate())
-        action = np.zeros(self._nu, dtype=np.float32)
-        action[self._hip] = np.clip(hip / self.hip_limit, -1.0, 1.0)
-        action[self._tail] = np.clip(tail / self.tail_limit, -1.0, 1.0)
+            reference = self.speed_reference + ops.maximum(
+                -g.max_speed_step, ops.minimum(g.max_speed_step, step))
+            error = p.com_velocity()[0] - reference
+            integral = ops.minimum(ops.maximum(self.speed_integral + g.k_ri * error,
+                                               -g.integral_limit), g.integral_limit)
+            self.speed_reference = ops.where(new, reference, self.speed_reference)
+            self.speed_integral = ops.where(new, integral, self.speed_integral)
+        tail_angle, tail_rate = p.tail_angle(), p.tail_rate()
+        # flight
+        target = self.touchdown_angle(p.com_velocity()[0], self.speed_reference,
+                                      env.stance_estimate, p.com_offset(), ops)
+        leg = pitch + p.hip_angle()  # world leg angle (``leg_world_angle``), upright-relative
+        leg_rate = pitch_rate + p.hip_rate()
+        hip_flight = -g.k_rp * (leg - target) - g.k_rd * leg_rate
+        tail_flight = (g.k_fp * pitch + g.k_fd * pitch_rate
+                       - g.k_tp * (tail_angle - g.tail_rest) - g.k_td * tail_rate)
+        # stance: compression pumps, thrust damps the tail's absolute rate
+        hip_stance = g.k_hp * pitch + g.k_hd * pitch_rate
+        tail_stance = self.tail_load(p, ops) - g.k_ts * (tail_angle - g.tail_rest)
+        tail_stance = tail_stance + ops.where(
+            hops.phase == COMPRESSION,
+            self.pump.compression_torque(p, g.hop_height, hops.standing_height, ops),
+            -g.k_tm * (pitch_rate + tail_rate))
+        flight = hops.phase == FLIGHT
+        hip = ops.where(flight, hip_flight, hip_stance)
+        tail = ops.where(flight, tail_flight, tail_stance)
+        action = np.zeros(np.shape(hip) + (self._nu,), dtype=np.float32)
+        action[..., self._hip] = np.clip(hip / self.hip_limit, -1.0, 1.0)
+        action[..., self._tail] = np.clip(tail / self.tail_limit, -1.0, 1.0)
         return action

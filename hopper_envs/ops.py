@@ -19,9 +19,9 @@ Vector quantities (a quaternion, a tail state) are held as arrays, ``(k,)`` for 
 simulation and ``(num_envs, k)`` for a batch; ``ops.unpack`` gives their ``k`` components
 (floats, or ``(num_envs,)`` arrays) for the arithmetic, and ``ops.pack`` puts components
 back into the array. ``sqrt`` is correctly rounded in both (IEEE 754), and ``ARRAY.atan2``
-maps ``math.atan2`` over the entries, as ``exp`` (and ``hypot``, ``math.hypot``; ``pow``,
-Python's ``x ** k``, which for ``k = 2`` differs from numpy's square in about one case in a
-thousand).
+maps ``math.atan2`` over the entries, as ``exp`` (and ``hypot``, ``cos`` and ``asin``;
+``pow``, Python's ``x ** k``, which for ``k = 2`` differs from numpy's square in about one
+case in a thousand).
 ``minimum``/``maximum`` are Python's ``min``/``max`` on floats; ``any`` tells whether a
 flag (or any entry of a batch's flags) is set, for a branch that the whole batch can skip.
 """
@@ -48,6 +48,13 @@ def _array_atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
                        count=len(y))
 
 
+def _mapped(function):
+    """``function`` of ``math`` over the entries of a ``(num_envs,)`` array."""
+    def over(x: np.ndarray) -> np.ndarray:
+        return np.fromiter(map(function, x.tolist()), dtype=np.float64, count=len(x))
+    return over
+
+
 def _array_hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.fromiter(map(math.hypot, x.tolist(), y.tolist()), dtype=np.float64,
                        count=len(x))
@@ -72,11 +79,12 @@ def _array_unpack(array: np.ndarray) -> tuple[np.ndarray, ...]:
 
 #: one simulation: Python floats and bools
 SCALAR = SimpleNamespace(where=_scalar_where, exp=math.exp, sqrt=math.sqrt, atan2=math.atan2,
-                         hypot=math.hypot, pow=operator.pow, minimum=min, maximum=max,
-                         any=bool, round=round, unpack=np.ndarray.tolist, pack=_scalar_pack,
-                         name="scalar")
+                         hypot=math.hypot, pow=operator.pow, cos=math.cos, asin=math.asin,
+                         minimum=min, maximum=max, any=bool, round=round,
+                         unpack=np.ndarray.tolist, pack=_scalar_pack, name="scalar")
 #: a batch: numpy arrays of shape (num_envs,)
 ARRAY = SimpleNamespace(where=np.where, exp=_array_exp, sqrt=np.sqrt, atan2=_array_atan2,
-                        hypot=_array_hypot, pow=_array_pow, minimum=np.minimum,
-                        maximum=np.maximum, any=np.any, round=np.round, unpack=_array_unpack,
-                        pack=_array_pack, name="array")
+                        hypot=_array_hypot, pow=_array_pow, cos=_mapped(math.cos),
+                        asin=_mapped(math.asin), minimum=np.minimum, maximum=np.maximum,
+                        any=np.any, round=np.round, unpack=_array_unpack, pack=_array_pack,
+                        name="array")

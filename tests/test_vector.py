@@ -242,19 +242,19 @@ def test_training_on_native_and_dummy_gives_the_same_policy(tmp_path, residual):
 
 
 #: the baselines that act on a batch view's arrays (the others act on a looped batch)
-ON_ARRAYS = ("hopper_envs/VerticalHop-v0", "hopper_envs/BipedWalkHZDPerturbed-v0")
+ON_ARRAYS = ("hopper_envs/VerticalHop-v0", "hopper_envs/ForwardHop-v0",
+             "hopper_envs/BipedWalkHZDPerturbed-v0")
 
 
-@pytest.mark.parametrize("env_id", [*ON_ARRAYS, "hopper_envs/ForwardHop-v0",
+@pytest.mark.parametrize("env_id", [*ON_ARRAYS, "hopper_envs/FrontFlip-v0",
                                     "hopper_envs/TailReorient3D-v0"])
 def test_residual_vector_env_is_n_residual_envs_bit_for_bit(env_id):
     from baselines.residual import BaselineResidual, make_residual_vector
 
-    n = 3
-    venv = make_residual_vector(env_id, n, 0.3, max_episode_steps=120)
+    n, kwargs = 3, dict(VARIANTS.get(env_id, {}), max_episode_steps=120)
+    venv = make_residual_vector(env_id, n, 0.3, **kwargs)
     assert venv.batched == (env_id in ON_ARRAYS)
-    envs = [BaselineResidual(gym.make(env_id, max_episode_steps=120), 0.3)
-            for _ in range(n)]
+    envs = [BaselineResidual(gym.make(env_id, **kwargs), 0.3) for _ in range(n)]
     obs, _ = venv.reset(seed=5)
     assert np.array_equal(obs, np.array([e.reset(seed=5 + i)[0]
                                          for i, e in enumerate(envs)]))
@@ -298,6 +298,20 @@ def test_residual_vector_wrapper_refuses_a_mismatched_baseline():
     with pytest.raises(ValueError, match="does not act on batches"):
         BatchController(Tail3DController(
             gym.make("hopper_envs/TailReorient3D-v0").unwrapped), 2)
+
+
+def test_a_batched_baseline_is_looped_where_randomisation_changes_its_constants():
+    # the Raibert controller reads the model's masses and stiffness, built per episode on
+    # its env: under domain randomisation the batch's one controller would not be each
+    # episode's, so the batch is looped; the HZD controller reads none and stays on arrays
+    from train.policies import BaselinePolicy
+
+    hop = BaselinePolicy("hopper_envs/ForwardHop-v0")
+    assert not hop.make_vector_env(2).unwrapped.looped
+    assert hop.make_vector_env(2, **VARIANTS["hopper_envs/ForwardHop-v0"]).unwrapped.looped
+    biped = BaselinePolicy("hopper_envs/BipedWalkHZDPerturbed-v0")
+    venv = biped.make_vector_env(2)
+    assert venv.unwrapped._per_env_models and not venv.unwrapped.looped
 
 
 @pytest.mark.parametrize("env_id, spec", [

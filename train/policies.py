@@ -241,14 +241,24 @@ class BaselinePolicy(Policy):
             raise ValueError(f"--policy baseline: {env_id} has no baseline")
         #: a baseline that acts on a batch view's arrays (``baselines.batch``) runs its
         #: evaluation episodes in batch, one controller call per step for all of them;
-        #: the others act on each sub-env's single env (a looped vector env). The batch's
-        #: controller is built on the first sub-env, where ``reset`` builds one on each
-        #: episode's env: the same, as the batched baselines read no model constant that
-        #: domain randomisation changes (VerticalHop has none; the HZD controller reads
-        #: the actuator limits and its own nominal model)
+        #: the others act on each sub-env's single env (a looped vector env)
         self.batched = (spec.vector_entry_point is not None
                         and acts_on_batches(load_reference(spec.baseline)))
         self.needs_sub_envs = not self.batched
+
+    def make_vector_env(self, num_envs: int, **make_kwargs):
+        """On the batch's arrays where the baseline acts on them. ``reset`` builds the
+        controller on each episode's env, and the batch's one is built on the first
+        sub-env: where domain randomisation changes the model constants that the
+        controller reads (``model_constants``: the hoppers' masses and stiffness; the HZD
+        controller reads only the actuator limits), the batch is looped instead, with
+        one controller per sub-env."""
+        venv = super().make_vector_env(num_envs, **make_kwargs)
+        reads = getattr(load_reference(task(self.env_id).baseline), "model_constants", True)
+        if not venv.unwrapped.looped and venv.unwrapped._per_env_models and reads:
+            venv.close()
+            venv = gym.make_vec(self.env_id, num_envs=num_envs, looped=True, **make_kwargs)
+        return venv
 
     def reset(self, env, seed):
         self.controller = task(self.env_id).make_baseline(env.unwrapped)
@@ -259,14 +269,14 @@ class BaselinePolicy(Policy):
     def reset_batch(self, venv, seeds):
         inner = venv.unwrapped
         make = task(self.env_id).make_baseline
-        if self.batched:
-            self.controllers = BatchController(make(inner.envs[0]), venv.num_envs)
-        else:
+        if inner.looped:
             self.controllers = [make(e) for e in inner.envs]
+        else:
+            self.controllers = BatchController(make(inner.envs[0]), venv.num_envs)
 
     def act_batch(self, venv, observations):
         inner = venv.unwrapped
-        if self.batched:  # a stopped sub-env's row (maybe not finite) is not applied
+        if not inner.looped:  # a stopped sub-env's row (maybe not finite) is not applied
             return np.where(inner.active[:, None], self.controllers.act(inner.view),
                             np.float32(0.0))
         actions = np.zeros(venv.action_space.shape, dtype=np.float32)

@@ -90,6 +90,10 @@ class HZDController:
     Bezier gait of each row's command, batched solves.
     """
 
+    #: reads no constant of the env's model that domain randomisation changes (its own
+    #: nominal model, the actuator limits): ``train.policies.BaselinePolicy``
+    model_constants = False
+
     def __init__(self, env, gains: HZDGains = HZDGains(), model: RabbitModel | None = None):
         self.gains = gains
         self.model = RabbitModel() if model is None else model

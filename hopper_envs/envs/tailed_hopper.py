@@ -89,7 +89,8 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
     # -- batch (hopper_envs.envs.vector) -------------------------------------------------
     def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
         physics = BatchTailedHopperPhysics(batch.model, bound["qpos"], bound["qvel"],
-                                           bound["sensordata"])
+                                           bound["sensordata"], batch.bind("subtree_com"),
+                                           batch.bind("xpos"))
         return batch_view(self, physics, bound["time"])
 
     def _batch_state(self) -> dict[str, Any]:

@@ -312,9 +312,11 @@ class BatchTailedHopperPhysics(TailedHopperPhysics):
     """
 
     def __init__(self, model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray,
-                 sensordata: np.ndarray):
+                 sensordata: np.ndarray, subtree_com: np.ndarray | None = None,
+                 xpos: np.ndarray | None = None):
         super().__init__(model, mujoco.MjData(model))
         self._qpos_rows, self._qvel_rows, self._sensor_rows = qpos, qvel, sensordata
+        self._subtree_com_rows, self._xpos_rows = subtree_com, xpos
 
     def set_spring_scales(self, scales: np.ndarray) -> None:
         """The energy apex's spring factor k / (2 m g), one per simulation."""
@@ -342,3 +344,11 @@ class BatchTailedHopperPhysics(TailedHopperPhysics):
 
     def torso_touches_ground(self) -> np.ndarray:
         return self._sensor_rows[:, self._torso_floor] > 0.0
+
+    def com_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        rows = self._sensor_rows
+        return rows[:, self._com_vel].copy(), rows[:, self._com_vel + 2].copy()
+
+    def com_offset(self) -> np.ndarray:
+        return (self._subtree_com_rows[:, self._torso, 0]
+                - self._xpos_rows[:, self._torso, 0])
