@@ -43,6 +43,12 @@ class Controller(Protocol):
 
     Never ``env.data`` or ``env.model`` arrays by index, and never a write: a controller
     does not set simulation or task state (no ``qpos``, ``ctrl`` or tracker changes).
+
+    Optionally, a controller written over ``env.ops`` (as the envs' task logic is: floats
+    for one env, ``(num_envs,)`` arrays on a vector env's batch view) also acts on a whole
+    batch at once: it says so with ``batch_state()`` (its episode state as a dict of
+    numbers) and ``set_batch_state(state)``, and ``baselines.batch.BatchController`` runs
+    it (``EnergyPumpingController``, ``RaibertController``, ``HZDController``).
     """
 
     def reset(self) -> None:
