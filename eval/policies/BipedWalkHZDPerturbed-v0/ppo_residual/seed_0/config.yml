@@ -13,5 +13,5 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 policy_kwargs: dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))
-residual_scale: 0.2
 env_kwargs: {}
+residual_scale: 0.2
