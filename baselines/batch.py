@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from hopper_envs.envs.vector import stack, with_rows
+from hopper_envs.tasks import load_reference, task
 
 
 def acts_on_batches(controller_class: type) -> bool:
@@ -24,6 +25,24 @@ def acts_on_batches(controller_class: type) -> bool:
     ``set_batch_state``, its logic written over ``env.ops``)."""
     return callable(getattr(controller_class, "batch_state", None)) \
         and callable(getattr(controller_class, "set_batch_state", None))
+
+
+def baseline_on_arrays(env_id: str) -> bool:
+    """Whether the task's baseline acts on its native vector env's arrays (a vector env
+    with a batch view, and a baseline class that ``acts_on_batches``)."""
+    spec = task(env_id)
+    return (spec.vector_entry_point is not None and spec.baseline is not None
+            and acts_on_batches(load_reference(spec.baseline)))
+
+
+def batch_baselines(env_id: str, venv):
+    """The task's baseline for every sub-env of the native vector env ``venv``: one
+    ``BatchController`` on the first sub-env where ``venv`` runs on arrays, else one
+    controller per sub-env (a looped ``venv``)."""
+    inner, make = venv.unwrapped, task(env_id).make_baseline
+    if inner.looped:
+        return [make(env) for env in inner.envs]
+    return BatchController(make(inner.envs[0]), venv.num_envs)
 
 
 class BatchController:

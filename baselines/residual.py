@@ -5,8 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 import baselines
-from baselines.batch import BatchController, acts_on_batches
-from hopper_envs.tasks import load_reference, task
+from baselines.batch import baseline_on_arrays, batch_baselines
 from hopper_envs.wrappers import ResidualVectorWrapper, ResidualWrapper
 
 
@@ -46,14 +45,7 @@ def make_residual_vector(env_id: str, num_envs: int, scale: float,
     A baseline that acts on batches (``baselines.batch.acts_on_batches``) runs once per step
     on the vector env's arrays (``BatchController``); the others run one controller per
     sub-env on a looped vector env."""
-    spec = task(env_id)
-    on_arrays = (spec.vector_entry_point is not None and spec.baseline is not None
-                 and acts_on_batches(load_reference(spec.baseline)))
-    venv = gym.make_vec(env_id, num_envs=num_envs, looped=not on_arrays, **kwargs)
-    inner = venv.unwrapped
-    if on_arrays:
-        controllers = BatchController(baselines.make_baseline(env_id, inner.envs[0]),
-                                      num_envs)
-    else:
-        controllers = [baselines.make_baseline(env_id, env) for env in inner.envs]
+    venv = gym.make_vec(env_id, num_envs=num_envs, looped=not baseline_on_arrays(env_id),
+                        **kwargs)
+    controllers = batch_baselines(env_id, venv)
     return ResidualVectorWrapper(venv, controllers, scale)

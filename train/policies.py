@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import hopper_envs  # noqa: F401  (registers the environments)
-from baselines.batch import BatchController, acts_on_batches
+from baselines.batch import baseline_on_arrays, batch_baselines
 from baselines.residual import BaselineResidual
 from hopper_envs.wrappers import HeldActions
 from hopper_envs.tasks import load_reference, task
@@ -242,8 +242,7 @@ class BaselinePolicy(Policy):
         #: a baseline that acts on a batch view's arrays (``baselines.batch``) runs its
         #: evaluation episodes in batch, one controller call per step for all of them;
         #: the others act on each sub-env's single env (a looped vector env)
-        self.batched = (spec.vector_entry_point is not None
-                        and acts_on_batches(load_reference(spec.baseline)))
+        self.batched = baseline_on_arrays(env_id)
         self.needs_sub_envs = not self.batched
 
     def make_vector_env(self, num_envs: int, **make_kwargs):
@@ -267,12 +266,7 @@ class BaselinePolicy(Policy):
         return self.controller.act(env.unwrapped)
 
     def reset_batch(self, venv, seeds):
-        inner = venv.unwrapped
-        make = task(self.env_id).make_baseline
-        if inner.looped:
-            self.controllers = [make(e) for e in inner.envs]
-        else:
-            self.controllers = BatchController(make(inner.envs[0]), venv.num_envs)
+        self.controllers = batch_baselines(self.env_id, venv)
 
     def act_batch(self, venv, observations):
         inner = venv.unwrapped
