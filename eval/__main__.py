@@ -8,7 +8,7 @@ import sys
 os.environ.setdefault("MUJOCO_GL", "egl")
 # A learned policy infers one small batch per step: torch's intra-op threads give nothing at
 # these sizes (the actions are the same, bit for bit) and, with the cores busy, made
-# evaluation up to 10 times slower. One thread unless told otherwise (read when torch loads).
+# evaluation several times slower. One thread unless told otherwise (read when torch loads).
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 if __name__ == "__main__":

@@ -20,8 +20,8 @@ simulation and ``(num_envs, k)`` for a batch; ``ops.unpack`` gives their ``k`` c
 (floats, or ``(num_envs,)`` arrays) for the arithmetic, and ``ops.pack`` puts components
 back into the array. ``sqrt`` is correctly rounded in both (IEEE 754), and ``ARRAY.atan2``
 maps ``math.atan2`` over the entries, as ``exp`` (and ``hypot``, ``cos`` and ``asin``;
-``pow``, Python's ``x ** k``, which for ``k = 2`` differs from numpy's square in about one
-case in a thousand).
+``pow``, Python's ``x ** k``, which for ``k = 2`` differs in the last bit from numpy's
+square for some values).
 ``minimum``/``maximum`` are Python's ``min``/``max`` on floats; ``any`` tells whether a
 flag (or any entry of a batch's flags) is set, for a branch that the whole batch can skip.
 """

@@ -5,7 +5,7 @@
 the same, with names that act on ``(n,)`` arrays in place of one state's floats. ``cos``
 and ``sin`` map ``math``'s over the entries, and each ``x ** k`` becomes a call that maps
 Python's ``pow``: numpy's ``x ** 2`` is a square, which rounds differently from the C
-library's ``pow`` in about one case in a thousand, and the batch must give each row what
+library's ``pow`` in the last bit for some values, and the batch must give each row what
 the single controller gives its env. The other arithmetic (``+ - * /``) is IEEE in both.
 """
 
