@@ -39,6 +39,8 @@ def test_train_save_load_and_resume(tmp_path, algo, residual):
     assert curve["baseline"]["apex_error_m"] > 0
     meta = json.loads((run / "run.json").read_text())
     assert meta["residual"] is residual and meta["algo"] == algo
+    [segment] = meta["training_time"]  # the run's cost is on record with it
+    assert segment["steps"] == [0, steps] and segment["wall_s"] > 0 and segment["vec"] == "dummy"
     checkpoint = runs.newest_checkpoint(run)
     assert checkpoint is not None and (checkpoint / "vecnormalize.pkl").is_file()
     if algo == "sac":
@@ -58,6 +60,8 @@ def test_train_save_load_and_resume(tmp_path, algo, residual):
     resumed = runs.newest_checkpoint(run)
     assert int(resumed.name.split("_")[1]) >= 2 * steps
     assert (resumed / "vecnormalize.pkl").read_bytes() != first_stats  # stats kept updating
+    segments = json.loads((run / "run.json").read_text())["training_time"]
+    assert [s["steps"] for s in segments] == [[0, steps], [steps, 2 * steps]]
 
     policy = policies.load_policy(run)
     env = policy.make_env()

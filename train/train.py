@@ -253,6 +253,17 @@ def new_run_folder(args, argv, config: dict, tag: str, saved_args: dict,
     return run_dir
 
 
+def record_wall_time(run_dir: Path, start: int, end: int, seconds: float, vec: str) -> None:
+    """Append one training segment (``--resume`` adds another) to ``run.json``'s
+    ``training_time``: its env steps, wall-clock seconds of ``learn`` (evaluations and
+    checkpoints included) and vector env, so that a run's cost is on record with it."""
+    path = run_dir / "run.json"
+    meta = json.loads(path.read_text())
+    meta.setdefault("training_time", []).append(
+        {"steps": [int(start), int(end)], "wall_s": round(float(seconds), 1), "vec": vec})
+    path.write_text(json.dumps(meta, indent=2) + "\n")
+
+
 def _expression(text) -> dict:
     """Evaluate an rl-zoo ``dict(...)`` expression (no builtins)."""
     if isinstance(text, dict):
@@ -433,8 +444,10 @@ def main(argv=None) -> Path:
             deterministic=True, verbose=args.verbose,
             callback_on_new_best=SaveVecNormalize(run_dir / "best")),
     ])
+    started = time.perf_counter()
     model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=False,
                 progress_bar=args.progress_bar, tb_log_name="run")
+    record_wall_time(run_dir, done, model.num_timesteps, time.perf_counter() - started, vec)
     final = run_dir / "final"
     final.mkdir(exist_ok=True)
     model.save(final / "model.zip")
