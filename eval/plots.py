@@ -199,6 +199,42 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
     return _save(plt, fig, out_path)
 
 
+def selection_curves(record: dict, out_path: Path, baseline: dict | None = None) -> Path:
+    """A selection's validation scores (``eval.select.select``'s record) against the
+    training step of each candidate: success rate and falls, one line per training seed,
+    over its checkpoints and ``final`` (``best`` and ``clone`` have no step of their own
+    here), the selected model circled; ``baseline`` (a summary on the same episodes) as a
+    dashed line. Where the learning curves score a few evaluation episodes, this scores the
+    selection's own (50 or more)."""
+    plt = _pyplot()
+    fig, (ax_s, ax_f) = plt.subplots(1, 2, figsize=(11, 4))
+    for run in record["runs"]:
+        points = sorted((c["step"], c) for c in run["candidates"] if c.get("step") is not None)
+        if not points:
+            continue
+        steps = [step for step, _ in points]
+        line, = ax_s.plot(steps, [c["summary"]["success_rate"] for _, c in points], ".-",
+                          label=f"{Path(run['run']).name} (seed {run['training_seed']})")
+        ax_f.plot(steps, [c["summary"]["falls"] for _, c in points], ".-", color=line.get_color())
+        chosen = [(step, c) for step, c in points if c["model"] == run["selected"]]
+        for step, c in chosen:
+            ax_s.plot(step, c["summary"]["success_rate"], "o", ms=10, mfc="none",
+                      color=line.get_color())
+            ax_f.plot(step, c["summary"]["falls"], "o", ms=10, mfc="none",
+                      color=line.get_color())
+    if baseline is not None:
+        ax_s.axhline(baseline["success_rate"], color="k", ls="--", lw=1, label="baseline")
+        ax_f.axhline(baseline["falls"], color="k", ls="--", lw=1, label="baseline")
+    episodes = record["episodes"]
+    ax_s.set(xlabel="training step", ylabel="success rate", ylim=(-0.02, 1.02),
+             title=f"validation success ({episodes} episodes, circled: selected)")
+    ax_f.set(xlabel="training step", ylabel=f"falls in {episodes} episodes",
+             title="validation falls")
+    ax_s.legend(fontsize=8)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    return _save(plt, fig, out_path)
+
+
 def _flip_flight(ep) -> tuple[int, int] | None:
     """(first, last) step index of the flight with the episode's largest rotation."""
     angles = np.array([s["flip_angle"] for s in ep.steps])

@@ -8,10 +8,12 @@ complete checkpoints; ``--models``
 narrows them) play the same ``--episodes`` validation episodes (seeds 5000 up, commands
 spread over the range; ``hopper_envs/protocol.py``), and within each run the first by
 ``protocol.rank_key`` is that training seed's model: the highest success rate, then the
-fewest falls, then the best headline metric. No test seed is looked at. The table of every candidate is printed and,
-with ``--json``, written. ``--ship NAME`` ships every run's selected model as one training
-seed of ``eval/policies/<Env>/NAME/`` (``train.ship.ship_seeds``), with the selection in
-its ``shipped.json``; ``python -m eval`` then reports the median seed and the spread.
+fewest falls, then the best headline metric. No test seed is looked at. The table of every
+candidate is printed and, with ``--json``, written; ``--plot`` draws each run's scores
+against the training step, with the baseline's on the same episodes. ``--ship NAME`` ships
+every run's selected model as one training seed of ``eval/policies/<Env>/NAME/``
+(``train.ship.ship_seeds``), with the selection in its ``shipped.json``; ``python -m eval``
+then reports the median seed and the spread.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from pathlib import Path
 from hopper_envs.protocol import check_seeds, first_seed, rank_key
 from hopper_envs.tasks import TASKS
 from train import runs
-from train.policies import LearnedPolicy
+from train.policies import BaselinePolicy, LearnedPolicy
 
 MIN_EPISODES = 50  # the protocol's floor for a selection that ships
 
@@ -46,6 +48,19 @@ def candidates(run_dir: Path) -> list[tuple[str, Path]]:
     if not out and (run_dir / "model.zip").is_file():  # a shipped run folder
         out.append(("shipped", run_dir))
     return out
+
+
+def candidate_step(run_dir: Path, name: str) -> int | None:
+    """The training step of candidate ``name`` of ``run_dir``: a checkpoint's own, and
+    ``final``'s where the newest checkpoint is the final model (as ``python -m train``
+    writes it); ``None`` for ``best``, ``clone`` and a shipped folder's model."""
+    if name.startswith("step_"):
+        return int(name.removeprefix("step_"))
+    newest = runs.newest_checkpoint(run_dir)
+    if name == "final" and newest is not None and filecmp.cmp(
+            newest / "model.zip", run_dir / "final" / "model.zip", shallow=False):
+        return runs.checkpoint_step(newest)
+    return None
 
 
 def select(env_id: str, run_dirs: list[Path], episodes: int, progress: bool = True,
@@ -74,7 +89,8 @@ def select(env_id: str, run_dirs: list[Path], episodes: int, progress: bool = Tr
             t = time.time()
             _, summary, env = evaluate(env_id, policy, episodes, seed, progress=progress)
             env.close()
-            scored.append({"model": name, "summary": summary})
+            scored.append({"model": name, "step": candidate_step(Path(run_dir), name),
+                           "summary": summary})
             print(f"{Path(run_dir).name} {name}: success {summary['success_rate']:.2f}, "
                   f"falls {summary['falls']:.0f}, {spec.headline[0]} "
                   f"{summary.get(spec.headline[0], float('nan')):.4g} "
@@ -110,11 +126,14 @@ def main(argv=None) -> int:
     p.add_argument("--episodes", type=int, default=MIN_EPISODES,
                    help=f"validation episodes per candidate (>= {MIN_EPISODES} to --ship)")
     p.add_argument("--models", default=None,
-                   help="comma-separated candidates: final, best, clone, checkpoints (all of them), "
-                        "step_N, shipped; default: every model of each run")
+                   help="comma-separated candidates: final, best, clone, checkpoints (all of "
+                        "them), step_N, shipped; default: every model of each run")
     p.add_argument("--json", type=Path, default=None)
     p.add_argument("--ship", default=None, metavar="NAME",
                    help="ship each run's selected model as eval/policies/<Env>/NAME/")
+    p.add_argument("--plot", type=Path, default=None, metavar="PNG",
+                   help="plot each run's validation success and falls against the training "
+                        "step, with the baseline on the same episodes")
     p.add_argument("--no-progress", dest="progress", action="store_false")
     args = p.parse_args(argv)
     if args.env not in TASKS:
@@ -132,6 +151,15 @@ def main(argv=None) -> int:
     except ValueError as error:
         p.error(str(error))
     print(format_selection(record))
+    if args.plot:
+        from eval.evaluate import evaluate
+        from eval.plots import selection_curves
+
+        _, record["baseline"], env = evaluate(args.env, BaselinePolicy(args.env),
+                                              args.episodes, record["seeds"][0],
+                                              progress=args.progress)
+        env.close()
+        print(f"wrote {selection_curves(record, args.plot, record['baseline'])}")
     if args.json:
         args.json.write_text(json.dumps(record, indent=2, default=float) + "\n")
     if args.ship:

@@ -131,7 +131,20 @@ def test_selection_uses_validation_seeds_and_ranks_every_candidate(two_runs, mon
         keys = [protocol.rank_key(c["summary"], headline) for c in run["candidates"]]
         assert keys == sorted(keys) and run["selected"] == names[0]
         assert run["training_seed"] == seed
+        steps = {c["model"]: c["step"] for c in run["candidates"]}
+        assert steps["final"] == 1024 and steps["best"] is None  # the newest checkpoint's
+        assert all(steps[n] == int(n[5:]) for n in names if n.startswith("step_"))
     assert "| s1 | 1 | " in select.format_selection(record)
+
+
+def test_selection_plot_draws_each_run_and_the_baseline(two_runs, tmp_path):
+    out = tmp_path / "selection.png"
+    done = _run("eval", "select", "--env", ENV, *map(str, two_runs), "--episodes", "1",
+                "--plot", str(out), "--json", str(tmp_path / "s.json"), "--no-progress")
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert out.stat().st_size > 10_000 and out.read_bytes()[:4] == b"\x89PNG"
+    record = json.loads((tmp_path / "s.json").read_text())
+    assert record["baseline"]["success_rate"] == 1.0  # the baseline on the same episode
 
 
 def test_ship_seeds_and_report_the_median_seed(two_runs, tmp_path, monkeypatch):
