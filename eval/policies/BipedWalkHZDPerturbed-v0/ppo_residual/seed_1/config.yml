@@ -1,8 +1,8 @@
 policy: MlpPolicy
-n_envs: 4
+n_envs: 16
 n_timesteps: 600000
 normalize: dict(norm_obs=True, norm_reward=True)
-n_steps: 1024
+n_steps: 256
 batch_size: 256
 n_epochs: 10
 gamma: 0.995
