@@ -202,32 +202,37 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
 def selection_curves(record: dict, out_path: Path, baseline: dict | None = None) -> Path:
     """A selection's validation scores (``eval.select.select``'s record) against the
     training step of each candidate: success rate and falls, one line per training seed,
-    over its checkpoints and ``final`` (``best`` and ``clone`` have no step of their own
-    here), the selected model circled; ``baseline`` (a summary on the same episodes) as a
-    dashed line. Where the learning curves score a few evaluation episodes, this scores the
+    over its checkpoints and ``final``, with ``best`` marked at its step where known, the
+    selected model circled; ``baseline`` (a summary on the same episodes) as a dashed
+    line. Where the learning curves score a few evaluation episodes, this scores the
     selection's own (50 or more)."""
     plt = _pyplot()
     fig, (ax_s, ax_f) = plt.subplots(1, 2, figsize=(11, 4))
     for run in record["runs"]:
-        points = sorted((c["step"], c) for c in run["candidates"] if c.get("step") is not None)
-        if not points:
+        placed = [c for c in run["candidates"] if c.get("step") is not None]
+        line_points = sorted((c for c in placed if c["model"] != "best"),
+                             key=lambda c: c["step"])
+        if not placed:
             continue
-        steps = [step for step, _ in points]
-        line, = ax_s.plot(steps, [c["summary"]["success_rate"] for _, c in points], ".-",
-                          label=f"{Path(run['run']).name} (seed {run['training_seed']})")
-        ax_f.plot(steps, [c["summary"]["falls"] for _, c in points], ".-", color=line.get_color())
-        chosen = [(step, c) for step, c in points if c["model"] == run["selected"]]
-        for step, c in chosen:
-            ax_s.plot(step, c["summary"]["success_rate"], "o", ms=10, mfc="none",
-                      color=line.get_color())
-            ax_f.plot(step, c["summary"]["falls"], "o", ms=10, mfc="none",
-                      color=line.get_color())
+        label = f"{Path(run['run']).name} (seed {run['training_seed']})"
+        color = None
+        for ax, key in ((ax_s, "success_rate"), (ax_f, "falls")):
+            line, = ax.plot([c["step"] for c in line_points],
+                            [c["summary"][key] for c in line_points], ".-", color=color,
+                            label=label if ax is ax_s else None)
+            color = line.get_color()
+            for c in placed:
+                if c["model"] == "best":
+                    ax.plot(c["step"], c["summary"][key], "*", ms=9, color=color)
+                if c["model"] == run["selected"]:
+                    ax.plot(c["step"], c["summary"][key], "o", ms=11, mfc="none",
+                            color=color)
     if baseline is not None:
         ax_s.axhline(baseline["success_rate"], color="k", ls="--", lw=1, label="baseline")
         ax_f.axhline(baseline["falls"], color="k", ls="--", lw=1, label="baseline")
     episodes = record["episodes"]
     ax_s.set(xlabel="training step", ylabel="success rate", ylim=(-0.02, 1.02),
-             title=f"validation success ({episodes} episodes, circled: selected)")
+             title=f"validation success ({episodes} episodes; *: best, circled: selected)")
     ax_f.set(xlabel="training step", ylabel=f"falls in {episodes} episodes",
              title="validation falls")
     ax_s.legend(fontsize=8)

@@ -25,6 +25,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from hopper_envs.protocol import check_seeds, first_seed, rank_key
 from hopper_envs.tasks import TASKS
 from train import runs
@@ -51,11 +53,22 @@ def candidates(run_dir: Path) -> list[tuple[str, Path]]:
 
 
 def candidate_step(run_dir: Path, name: str) -> int | None:
-    """The training step of candidate ``name`` of ``run_dir``: a checkpoint's own, and
+    """The training step of candidate ``name`` of ``run_dir``: a checkpoint's own;
     ``final``'s where the newest checkpoint is the final model (as ``python -m train``
-    writes it); ``None`` for ``best``, ``clone`` and a shipped folder's model."""
+    writes it); ``best``'s, the first evaluation of the highest mean return in
+    ``evaluations.npz`` (the one the EvalCallback saved), unless the run was resumed (a
+    resumed callback starts its best afresh); else ``None`` (``clone``, a shipped
+    folder's model)."""
     if name.startswith("step_"):
         return int(name.removeprefix("step_"))
+    if name == "best":
+        meta = json.loads((run_dir / "run.json").read_text())
+        evaluations = run_dir / "evaluations.npz"
+        if len(meta.get("training_time", [])) > 1 or not evaluations.is_file():
+            return None
+        with np.load(evaluations) as data:
+            means = data["results"].mean(axis=1)
+            return int(data["timesteps"][int(np.argmax(means))]) if len(means) else None
     newest = runs.newest_checkpoint(run_dir)
     if name == "final" and newest is not None and filecmp.cmp(
             newest / "model.zip", run_dir / "final" / "model.zip", shallow=False):

@@ -132,7 +132,8 @@ def test_selection_uses_validation_seeds_and_ranks_every_candidate(two_runs, mon
         assert keys == sorted(keys) and run["selected"] == names[0]
         assert run["training_seed"] == seed
         steps = {c["model"]: c["step"] for c in run["candidates"]}
-        assert steps["final"] == 1024 and steps["best"] is None  # the newest checkpoint's
+        assert steps["final"] == 1024  # the newest checkpoint's
+        assert steps["best"] == 1024  # the one evaluation's (evaluations.npz)
         assert all(steps[n] == int(n[5:]) for n in names if n.startswith("step_"))
     assert "| s1 | 1 | " in select.format_selection(record)
 

@@ -2,13 +2,13 @@ env: hopper_envs/BipedWalkHZDPerturbed-v0
 algo: ppo
 residual: true
 seed: 2
-timesteps: null
+timesteps: 1000000
 n_envs: 16
 n_steps: 256
 batch_size: null
 resume: null
 log_dir: runs
-run_name: BP_res_n16__2
+run_name: BP_res_n16_lr__2
 checkpoint_freq: 50000
 eval_freq: 50000
 eval_episodes: 6
@@ -17,12 +17,13 @@ progress_bar: false
 verbose: 0
 threads: 1
 vec: null
-residual_zero_init: false
-residual_warmup: null
+residual_zero_init: true
+residual_warmup: 50000
 imitate: false
 critic_warmup: null
 action_repeat: null
-hyperparams: null
+hyperparams:
+- learning_rate=0.0001
 engine: sb3
 num_env_runners: null
 num_envs_per_runner: null
