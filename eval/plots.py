@@ -210,10 +210,10 @@ def selection_curves(record: dict, out_path: Path, baseline: dict | None = None)
     fig, (ax_s, ax_f) = plt.subplots(1, 2, figsize=(11, 4))
     for run in record["runs"]:
         placed = [c for c in run["candidates"] if c.get("step") is not None]
-        line_points = sorted((c for c in placed if c["model"] != "best"),
-                             key=lambda c: c["step"])
         if not placed:
             continue
+        line_points = sorted((c for c in placed if c["model"] != "best"),
+                             key=lambda c: c["step"])
         label = f"{Path(run['run']).name} (seed {run['training_seed']})"
         color = None
         for ax, key in ((ax_s, "success_rate"), (ax_f, "falls")):
