@@ -68,7 +68,9 @@ class ApexPump:
         self.beta = physics.leg_damping() / (2.0 * self.mass * self.omega)  # 1
         self.gravity = physics.gravity()  # m/s^2
         self.static_compression = self.mass * self.gravity / self.stiffness  # m
-        self.tail_length = physics.tail_length()  # m
+        # m, the extended tail (a retracting tail's length at construction would be the
+        # state the env was left in: a reset's noise)
+        self.tail_length = physics.tail_length_extended()
         self.reset()
 
     def reset(self) -> None:

@@ -26,6 +26,11 @@ The controller is a small state machine around the forward-hopping baseline
 Privileged state (the env's physics accessors ``env.physics``, hop and flip trackers
 ``env.hops``, ``env.flip``, the stance time ``env.stance_estimate`` and the control step
 ``env.dt``) is read, never written.
+
+The controller is written over ``env.ops`` (``hopper_envs.ops``), so one controller also
+acts on a vector env's whole batch (``baselines.batch.BatchController``): its states are
+integers (``STATE_NAMES``), held as one array over the batch, and each step computes the
+action of every state that some row is in and selects it per row.
 """
 
 from __future__ import annotations
@@ -41,9 +46,10 @@ from hopper_envs.analytic import flip as flip_math
 from hopper_envs.envs.flip_tracker import TWO_PI
 from hopper_envs.envs.hop_tracker import FLIGHT, THRUST
 
-PUMP, ARMED, FLIP_STANCE, FLIGHT_FLIP, LANDING, HOP_ON = (
-    "pump", "armed", "flip_stance", "flight", "landing", "hop_on")
-
+#: the state machine's states, as integers so that a batch holds them in an array
+PUMP, ARMED, FLIP_STANCE, FLIGHT_FLIP, LANDING, HOP_ON = range(6)
+#: their names, by state (``FlipController.state_name``)
+STATE_NAMES = ("pump", "armed", "flip_stance", "flight", "landing", "hop_on")
 
 @dataclass(frozen=True)
 class FlipGains:
@@ -105,9 +111,38 @@ class FlipController:
         self.hop_on.reset()
         self.state = PUMP
         self.takeoff_momentum = math.inf  # N m s, I_stance phi_dot** of the coming flip
-        self.sizing = None
+        self.flip_apex = math.nan  # m, the apex the coming flip was sized on
         self._hops_seen = 0
-        self.log: list[dict] = []  # one record per flip: predicted and measured figures
+        self._torque_time = self._thrust_time = 0.0  # s, of the flip stance
+        self._landing_stance = False
+        #: one record per flip, predicted and measured figures (kept on a single env; a
+        #: controller over a batch keeps none)
+        self.log: list[dict] = []
+
+    @property
+    def state_name(self) -> str:
+        """The state machine's state, by name (a single env's controller)."""
+        return STATE_NAMES[self.state]
+
+    @property
+    def sizing(self) -> flip_math.FlipSizing | None:
+        """The coming (or latest) flip's sizing, None before one is armed (a single env's
+        controller)."""
+        return None if self.flip_apex != self.flip_apex else self.plan(self.flip_apex)
+
+    def batch_state(self) -> dict:
+        """The episode state, as ``baselines.batch`` stacks it."""
+        return {"hopper": self.hopper.batch_state(), "hop_on": self.hop_on.batch_state(),
+                "state": self.state,
+                "takeoff_momentum": self.takeoff_momentum, "flip_apex": self.flip_apex,
+                "_hops_seen": self._hops_seen, "_torque_time": self._torque_time,
+                "_thrust_time": self._thrust_time, "_landing_stance": self._landing_stance}
+
+    def set_batch_state(self, state: dict) -> None:
+        state = dict(state)
+        self.hopper.set_batch_state(state.pop("hopper"))
+        self.hop_on.set_batch_state(state.pop("hop_on"))
+        self.__dict__.update(state)
 
     def plan(self, apex_height: float) -> flip_math.FlipSizing:
         """Eq. (78)-(79), (106), (109) for a flip hop of ``apex_height`` (m)."""
@@ -115,85 +150,121 @@ class FlipController:
                                     self.inertia_flight)
 
     def act(self, env) -> np.ndarray:
-        p, hops, g = env.physics, env.hops, self.gains
+        """The normalised action for the env's current state: written over ``env.ops``, so
+        that it runs on a single env's floats and on a vector env's batch view alike (one
+        row per sub-env, each the action that sub-env's single env would get)."""
+        p, hops, g, ops = env.physics, env.hops, self.gains, env.ops
+        flight = hops.phase == FLIGHT
         new_apex = hops.hop_count != self._hops_seen
         self._hops_seen = hops.hop_count
-        if self.state == PUMP and new_apex and (hops.last_apex >= g.flip_height
-                                                or hops.hop_count >= g.max_pump_hops):
-            self.state = ARMED
-            self.sizing = self.plan(hops.last_apex)
-            self.takeoff_momentum = g.rate_margin * self.sizing.angular_momentum
-        if self.state == ARMED and hops.phase != FLIGHT:
-            self.state = FLIP_STANCE
-            self._torque_time = self._thrust_time = 0.0
-        if self.state == FLIP_STANCE and hops.phase == FLIGHT:
-            self.state = FLIGHT_FLIP
-            self.log.append({"predicted_torque": self.sizing.torque,
-                             "predicted_takeoff_rate": self.sizing.takeoff_rate,
+        state = self.state
+        arm = (state == PUMP) & new_apex & ((hops.last_apex >= g.flip_height)
+                                            | (hops.hop_count >= g.max_pump_hops))
+        if ops.any(arm):
+            apex = hops.last_apex
+            rate = flip_math.flip_rate(flip_math.flight_time(apex, ops))
+            momentum = g.rate_margin * (self.inertia_flight * rate)  # sizing.angular_momentum
+            self.takeoff_momentum = ops.where(arm, momentum, self.takeoff_momentum)
+            self.flip_apex = ops.where(arm, apex, self.flip_apex)
+            state = ops.where(arm, ARMED, state)
+        to_stance = (state == ARMED) & (flight ^ True)
+        self._torque_time = ops.where(to_stance, 0.0, self._torque_time)
+        self._thrust_time = ops.where(to_stance, 0.0, self._thrust_time)
+        state = ops.where(to_stance, FLIP_STANCE, state)
+        takeoff = (state == FLIP_STANCE) & flight
+        if ops.name == "scalar" and takeoff:
+            sizing = self.sizing
+            self.log.append({"predicted_torque": sizing.torque,
+                             "predicted_takeoff_rate": sizing.takeoff_rate,
                              "applied_torque": g.torque, "torque_time": self._torque_time,
                              "thrust_time": self._thrust_time,
                              "takeoff_rate": p.body_pitch_rate(),
                              "takeoff_momentum": p.pitch_angular_momentum()})
-        if self.state == FLIGHT_FLIP and env.flip.flight_rotation >= TWO_PI - g.landing_gauge:
-            self.state = LANDING
-        if self.state == LANDING and hops.phase != FLIGHT:
-            self.state = HOP_ON
-            self.hop_on.upright_pitch = TWO_PI * round(p.body_pitch() / TWO_PI)
-            self._landing_stance = True
-        if self.state == HOP_ON and hops.phase == FLIGHT:
-            self._landing_stance = False
+        state = ops.where(takeoff, FLIGHT_FLIP, state)
+        state = ops.where((state == FLIGHT_FLIP)
+                          & (env.flip.flight_rotation >= TWO_PI - g.landing_gauge),
+                          LANDING, state)
+        touchdown = (state == LANDING) & (flight ^ True)
+        if ops.any(touchdown):
+            level = TWO_PI * ops.round(p.body_pitch() / TWO_PI)
+            self.hop_on.upright_pitch = ops.where(touchdown, level, self.hop_on.upright_pitch)
+            self._landing_stance = ops.where(touchdown, True, self._landing_stance)
+        state = ops.where(touchdown, HOP_ON, state)
+        self._landing_stance = self._landing_stance & (((state == HOP_ON) & flight) ^ True)
+        self.state = state
 
-        if self.state == ARMED and hops.phase == FLIGHT and g.armed_flight:
-            torques = np.zeros(3)
+        # the action of every state, each computed where some row is in it
+        armed_flight = (state == ARMED) & flight & g.armed_flight
+        hopping = ((state == PUMP) | (state == ARMED) | (state == FLIP_STANCE)) \
+            & (armed_flight ^ True)
+        hop_on = state == HOP_ON
+        slide_rest = self._slide_force(p, 0.0) / self.limits[self._slide]
+        tail = -g.k_tail_p * (p.tail_angle() - g.tail_hold) - g.k_tail_d * p.tail_rate()
+        action = np.zeros(np.shape(state) + (3,), dtype=np.float32)
+        choices = []  # (rows, action) in the order of the single env's branches
+        if ops.any(armed_flight):
+            torques = np.zeros(np.shape(state) + (3,))
             leg = p.body_pitch() + p.hip_angle()
             leg_rate = p.body_pitch_rate() + p.hip_rate()
-            torques[self._hip] = (-g.raibert.k_rp * (leg - g.flip_touchdown_angle)
-                                  - g.raibert.k_rd * leg_rate)
-            torques[self._tail] = (-g.k_tail_p * (p.tail_angle() - g.tail_hold)
-                                   - g.k_tail_d * p.tail_rate())
-            torques[self._slide] = self._slide_force(p, 0.0)
-            return np.clip(torques / self.limits, -1.0, 1.0).astype(np.float32)
-        if self.state in (PUMP, ARMED):
-            action = self.hopper.act(env)
-            action[self._slide] = self._slide_force(p, 0.0) / self.limits[self._slide]
-            return action
-        if self.state == HOP_ON:
-            action = self.hop_on.act(env)
-            if hops.phase != FLIGHT:  # stance: remove the flip's angular momentum
-                error = p.body_pitch() - self.hop_on.upright_pitch
-                k_p, k_l = ((g.landing_k_hp, g.landing_k_l) if self._landing_stance
-                            else (g.hop_on_k_hp, g.hop_on_k_l))
-                hip = k_p * error + k_l * p.pitch_angular_momentum()
-                action[self._hip] = hip / self.limits[self._hip]
-            action[self._slide] = self._slide_force(p, 0.0) / self.limits[self._slide]
-            return np.clip(action, -1.0, 1.0).astype(np.float32)
-
-        torques = np.zeros(3)
-        tail = (-g.k_tail_p * (p.tail_angle() - g.tail_hold) - g.k_tail_d * p.tail_rate())
-        if self.state == FLIP_STANCE:
-            action = self.hopper.act(env)  # compression: pumping and attitude as usual
-            if hops.phase == THRUST or not g.thrust_only:
-                below = p.pitch_angular_momentum() < self.takeoff_momentum
+            torques[..., self._hip] = (-g.raibert.k_rp * (leg - g.flip_touchdown_angle)
+                                       - g.raibert.k_rd * leg_rate)
+            torques[..., self._tail] = tail
+            torques[..., self._slide] = self._slide_force(p, 0.0)
+            choices.append((armed_flight,
+                            np.clip(torques / self.limits, -1.0, 1.0).astype(np.float32)))
+        if ops.any(hopping):
+            hop = _masked_act(self.hopper, env, hopping, ops).astype(np.float64)
+            hop[..., self._slide] = slide_rest
+            stance_thrust = (state == FLIP_STANCE) & ((hops.phase == THRUST)
+                                                      | (g.thrust_only ^ True))
+            if ops.any(stance_thrust):
                 # eq. (83); the hip torque acts on the leg, its reaction -tau on the body
-                hip = -g.torque if below else 0.0
-                self._torque_time += env.dt if below else 0.0
-                self._thrust_time += env.dt
-                action[self._hip] = hip / self.limits[self._hip]
-                action[self._tail] = (tail + self.hopper.tail_load(p)) / self.limits[self._tail]
-            action[self._slide] = self._slide_force(p, 0.0) / self.limits[self._slide]
-            return np.clip(action, -1.0, 1.0).astype(np.float32)
-        if self.state == FLIGHT_FLIP:
-            torques[self._hip] = -g.k_hip_p * p.hip_angle() - g.k_hip_d * p.hip_rate()
-            torques[self._slide] = self._slide_force(p, self.travel)
-        else:  # LANDING: extend the tail, swing the leg to the touchdown angle
-            upright = TWO_PI * round(p.body_pitch() / TWO_PI)
+                below = p.pitch_angular_momentum() < self.takeoff_momentum
+                self._torque_time = ops.where(stance_thrust & below,
+                                              self._torque_time + env.dt, self._torque_time)
+                self._thrust_time = ops.where(stance_thrust, self._thrust_time + env.dt,
+                                              self._thrust_time)
+                hip = ops.where(below, -g.torque, 0.0) / self.limits[self._hip]
+                tail_thrust = (tail + self.hopper.tail_load(p, ops)) / self.limits[self._tail]
+                hop[..., self._hip] = ops.where(stance_thrust, hip, hop[..., self._hip])
+                hop[..., self._tail] = ops.where(stance_thrust, tail_thrust,
+                                                 hop[..., self._tail])
+            # the pump's action goes out as it is, the flip stance's clipped
+            choices.append((hopping, _rows_where(
+                state == FLIP_STANCE, np.clip(hop, -1.0, 1.0).astype(np.float32),
+                hop.astype(np.float32))))
+        if ops.any(hop_on):
+            a = _masked_act(self.hop_on, env, hop_on, ops).astype(np.float64)
+            # stance: remove the flip's angular momentum
+            error = p.body_pitch() - self.hop_on.upright_pitch
+            k_p = ops.where(self._landing_stance, g.landing_k_hp, g.hop_on_k_hp)
+            k_l = ops.where(self._landing_stance, g.landing_k_l, g.hop_on_k_l)
+            hip = (k_p * error + k_l * p.pitch_angular_momentum()) / self.limits[self._hip]
+            a[..., self._hip] = ops.where(flight, a[..., self._hip], hip)
+            a[..., self._slide] = slide_rest
+            choices.append((hop_on, np.clip(a, -1.0, 1.0).astype(np.float32)))
+        spin = (state == FLIGHT_FLIP) | (state == LANDING)
+        if ops.any(spin):
+            torques = np.zeros(np.shape(state) + (3,))
+            # FLIGHT_FLIP: hold the hip, retract the tail
+            hip_hold = -g.k_hip_p * p.hip_angle() - g.k_hip_d * p.hip_rate()
+            # LANDING: extend the tail, swing the leg to the touchdown angle
+            upright = TWO_PI * ops.round(p.body_pitch() / TWO_PI)
             leg = p.body_pitch() - upright + p.hip_angle()
             leg_rate = p.body_pitch_rate() + p.hip_rate()
-            torques[self._hip] = (-g.raibert.k_rp * (leg - g.landing_angle)
-                                  - g.raibert.k_rd * leg_rate)
-            torques[self._slide] = self._slide_force(p, 0.0)
-        torques[self._tail] = tail
-        return np.clip(torques / self.limits, -1.0, 1.0).astype(np.float32)
+            hip_landing = (-g.raibert.k_rp * (leg - g.landing_angle)
+                           - g.raibert.k_rd * leg_rate)
+            retracting = state == FLIGHT_FLIP
+            torques[..., self._hip] = ops.where(retracting, hip_hold, hip_landing)
+            torques[..., self._slide] = ops.where(retracting,
+                                                  self._slide_force(p, self.travel),
+                                                  self._slide_force(p, 0.0))
+            torques[..., self._tail] = tail
+            choices.append((spin, np.clip(torques / self.limits, -1.0, 1.0)
+                            .astype(np.float32)))
+        for rows, chosen in choices:
+            action = _rows_where(rows, chosen, action)
+        return action
 
     def _slide_force(self, p, target: float) -> float:
         """Tail slide PD towards ``target`` retraction (m), N."""
@@ -201,3 +272,27 @@ class FlipController:
         return -g.k_slide_p * (p.tail_retraction() - target) - g.k_slide_d * \
             p.tail_retraction_rate()
 
+
+
+def _masked_act(controller, env, rows, ops) -> np.ndarray:
+    """``controller.act(env)``, keeping the controller's episode state only for ``rows``
+    (a batch's bools, or True on a single env): the other rows did not call it."""
+    if ops.name == "scalar" or rows.all():
+        return controller.act(env)
+    before = controller.batch_state()
+    action = controller.act(env)
+    after = controller.batch_state()
+    controller.set_batch_state(_select(rows, after, before))
+    return action
+
+
+def _rows_where(rows, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The action rows of ``a`` where ``rows`` (a batch's bools, or one bool) else ``b``."""
+    return np.where(np.asarray(rows)[..., None], a, b)
+
+
+def _select(rows: np.ndarray, a, b):
+    """``a`` where ``rows`` else ``b``, over equal nested dicts of ``(n,)`` arrays."""
+    if isinstance(a, dict):
+        return {k: _select(rows, a[k], b[k]) for k in a}
+    return np.where(rows, a, b)

@@ -33,7 +33,6 @@ centre of mass.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,7 +97,7 @@ class RaibertController:
         self.leg_length = p.leg_length_rest()  # m, l01
         self.hip_limit = p.actuator_limit("hip")  # N m
         self.tail_limit = p.actuator_limit("tail")  # N m
-        self.tail_moment = p.tail_mass() * p.tail_length()  # kg m, m2 l2
+        self.tail_moment = p.tail_mass() * p.tail_length_extended()  # kg m, m2 l2 (extended)
         self.stiffness, self.damping = p.leg_stiffness(), p.leg_damping()  # N/m, N s/m
         self.mass = p.sprung_mass()  # kg
         names = env.actuator_names

@@ -243,11 +243,10 @@ def test_training_on_native_and_dummy_gives_the_same_policy(tmp_path, residual):
 
 #: the baselines that act on a batch view's arrays (the others act on a looped batch)
 ON_ARRAYS = ("hopper_envs/VerticalHop-v0", "hopper_envs/ForwardHop-v0",
-             "hopper_envs/BipedWalkHZDPerturbed-v0")
+             "hopper_envs/FrontFlip-v0", "hopper_envs/BipedWalkHZDPerturbed-v0")
 
 
-@pytest.mark.parametrize("env_id", [*ON_ARRAYS, "hopper_envs/FrontFlip-v0",
-                                    "hopper_envs/TailReorient3D-v0"])
+@pytest.mark.parametrize("env_id", [*ON_ARRAYS, "hopper_envs/TailReorient3D-v0"])
 def test_residual_vector_env_is_n_residual_envs_bit_for_bit(env_id):
     from baselines.residual import BaselineResidual, make_residual_vector
 
@@ -298,6 +297,38 @@ def test_residual_vector_wrapper_refuses_a_mismatched_baseline():
     with pytest.raises(ValueError, match="does not act on batches"):
         BatchController(Tail3DController(
             gym.make("hopper_envs/TailReorient3D-v0").unwrapped), 2)
+
+
+def test_the_flip_baseline_over_a_batch_is_one_controller_per_episode():
+    # FlipController's state machine on the batch view's arrays, against one controller
+    # per sub-env built on its freshly reset env (as python -m eval builds it), through
+    # every state of the flip: the sub-envs' flips fall on different steps, so each step
+    # mixes states, and the state each row did not act in keeps its own hopper's pump
+    from baselines.batch import BatchController
+    from baselines.flip import STATE_NAMES, FlipController
+
+    env_id, n, seeds = "hopper_envs/FrontFlip-v0", 3, [40, 41, 42]
+    venv = gym.make_vec(env_id, num_envs=n)
+    venv.reset(seed=seeds[0])
+    envs = [gym.make(env_id) for _ in range(n)]
+    for env, seed in zip(envs, seeds):
+        env.reset(seed=seed)
+    singles = [FlipController(env.unwrapped) for env in envs]
+    batch = BatchController(FlipController(venv.unwrapped.envs[0]), n)
+    seen, mixed = set(), 0
+    for t in range(2200):
+        actions = batch.act(venv.unwrapped.view)
+        for i, (env, controller) in enumerate(zip(envs, singles)):
+            assert np.array_equal(actions[i], controller.act(env.unwrapped)), (t, i)
+            env.step(actions[i])
+        states = batch.controller.state
+        assert states.tolist() == [c.state for c in singles]
+        seen.update(STATE_NAMES[s] for s in states)
+        mixed += len(set(states.tolist())) > 1
+        venv.step(actions)
+    assert seen == set(STATE_NAMES) and mixed > 30
+    assert [e.unwrapped.flip.success for e in envs] == [True] * n
+    venv.close()
 
 
 def test_a_batched_baseline_is_looped_where_randomisation_changes_its_constants():

@@ -21,12 +21,14 @@ import mujoco
 import numpy as np
 
 from hopper_envs.analytic import GRAVITY
+from hopper_envs.ops import SCALAR
 
 
-def flight_time(hop_height: float) -> float:
+def flight_time(hop_height: float, ops=SCALAR) -> float:
     """Eq. (78): flight duration of a ballistic hop of ``hop_height`` (m) above the
-    take-off height, s: ``2 ydot* / g`` with ``ydot* = sqrt(2 g h)``."""
-    return 2.0 * math.sqrt(2.0 * GRAVITY * hop_height) / GRAVITY
+    take-off height, s: ``2 ydot* / g`` with ``ydot* = sqrt(2 g h)`` (floats, or a batch's
+    arrays with ``ops=hopper_envs.ops.ARRAY``)."""
+    return 2.0 * ops.sqrt(2.0 * GRAVITY * hop_height) / GRAVITY
 
 
 def flip_rate(flight: float, pitch_before: float = 0.0) -> float:

@@ -90,7 +90,7 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
     def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
         physics = BatchTailedHopperPhysics(batch.model, bound["qpos"], bound["qvel"],
                                            bound["sensordata"], batch.bind("subtree_com"),
-                                           batch.bind("xpos"))
+                                           batch.bind("xpos"), batch.bind("subtree_angmom"))
         return batch_view(self, physics, bound["time"])
 
     def _batch_state(self) -> dict[str, Any]:

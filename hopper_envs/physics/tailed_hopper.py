@@ -309,14 +309,17 @@ class BatchTailedHopperPhysics(TailedHopperPhysics):
     Args:
         model: the batch's model.
         qpos, qvel, sensordata: the batch's live ``(num_envs, ...)`` arrays.
+        subtree_com, xpos, subtree_angmom: the batch's bound output arrays of those
+            fields, for ``com_offset`` and ``pitch_angular_momentum``.
     """
 
     def __init__(self, model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray,
                  sensordata: np.ndarray, subtree_com: np.ndarray | None = None,
-                 xpos: np.ndarray | None = None):
+                 xpos: np.ndarray | None = None, subtree_angmom: np.ndarray | None = None):
         super().__init__(model, mujoco.MjData(model))
         self._qpos_rows, self._qvel_rows, self._sensor_rows = qpos, qvel, sensordata
         self._subtree_com_rows, self._xpos_rows = subtree_com, xpos
+        self._angmom_rows = subtree_angmom
 
     def set_spring_scales(self, scales: np.ndarray) -> None:
         """The energy apex's spring factor k / (2 m g), one per simulation."""
@@ -352,3 +355,8 @@ class BatchTailedHopperPhysics(TailedHopperPhysics):
     def com_offset(self) -> np.ndarray:
         return (self._subtree_com_rows[:, self._torso, 0]
                 - self._xpos_rows[:, self._torso, 0])
+
+    def pitch_angular_momentum(self) -> np.ndarray:
+        # the batch's subtree_angmom, which the step's sensor stage computed (the model's
+        # subtree velocity sensor) from the state that the single env's mj_subtreeVel reads
+        return self._angmom_rows[:, self._torso, 1].copy()
