@@ -122,9 +122,9 @@ _BIPED = dict(
     metrics="hopper_envs.envs.biped_walk:episode_metrics",
     metric_info_keys=("target_speed", "x_position", "time", "joint_power", "total_mass",
                       "step_count", "torso_pitch", "forward_speed", "phase", "stance_leg",
-                      "push_force", "gravity"),
+                      "push_force", "gravity", "stalled"),
     table_metrics=("speed_mps", "speed_error_rel", "distance_m", "cost_of_transport",
-                   "falls"),
+                   "stalled", "falls"),
     plots="eval.plots:biped_walk",
 )
 _BIPED_CAMERA = dict(lookat=(0.0, 0.0, 0.75), distance=2.4, elevation=8.0, track="torso")

@@ -255,17 +255,27 @@ def test_domain_randomisation_draws_around_nominal_and_keeps_the_start_state():
 
 
 def test_an_episode_without_a_step_for_stall_time_ends_as_stalled():
+    from hopper_envs.envs.biped_walk import episode_metrics
+    from hopper_envs.tasks import task
+
     env = gym.make(ENV, stall_time=0.3)
     env.reset(seed=0, options={"target_speed": 0.8})
     u = env.unwrapped
     controller = make_baseline(ENV, u)
+    steps = []
     for _ in range(int(1.0 / u.dt)):
         _, reward, terminated, _, info = env.step(controller.act(u))
+        steps.append({k: info[k] for k in task(ENV).metric_info_keys})
         if terminated:
             break
     assert terminated and info["stalled"] and not info["fallen"]
     assert 0.3 < info["time"] < 0.3 + 2 * u.dt and info["step_count"] == 0
     assert info["reward_alive"] == 0.0
+    # the episode's metrics tell the stall from a fall; an episode that ran its time
+    # did not stall, whatever its last step says
+    metrics = episode_metrics(steps, truncated_or_full=False)
+    assert metrics["stalled"] == 1.0 and metrics["falls"] == 1.0
+    assert episode_metrics(steps, truncated_or_full=True)["stalled"] == 0.0
     with pytest.raises(ValueError, match="stall_time"):
         gym.make(ENV, stall_time=0.0)
 

@@ -467,8 +467,10 @@ def episode_metrics(steps: list[dict], truncated_or_full: bool) -> dict[str, flo
     ``cost_of_transport``: the joints' absolute mechanical work, sum |tau q_dot| dt, over
     m g distance, g the model's gravity ``info["gravity"]`` (nan when the robot did not
     advance); ``falls``: 1 if the episode ended early (a fall, a stall, i.e. no step for
-    the env's ``stall_time``, or a physics fault); ``success``: no early end, i.e. walking
-    through the whole episode."""
+    the env's ``stall_time``, or a physics fault); ``stalled``: 1 if it ended in a stall
+    (so its mean over episodes is the fraction of them that stopped walking, where
+    ``falls`` counts the stalls too); ``success``: no early end, i.e. walking through the
+    whole episode."""
     command = steps[0]["target_speed"]
     times = np.array([s["time"] for s in steps])
     dts = np.diff(np.concatenate([[times[0] - (times[1] - times[0]) if len(times) > 1
@@ -483,4 +485,5 @@ def episode_metrics(steps: list[dict], truncated_or_full: bool) -> dict[str, flo
     return {"distance_m": float(distance), "speed_mps": float(speed),
             "speed_error_rel": float(abs(speed - command) / command),
             "cost_of_transport": float(cot), "falls": falls,
+            "stalled": float(bool(steps[-1]["stalled"]) and not truncated_or_full),
             "steps": float(steps[-1]["step_count"]), "success": float(falls == 0.0)}
