@@ -51,6 +51,7 @@ PUMP, ARMED, FLIP_STANCE, FLIGHT_FLIP, LANDING, HOP_ON = range(6)
 #: their names, by state (``FlipController.state_name``)
 STATE_NAMES = ("pump", "armed", "flip_stance", "flight", "landing", "hop_on")
 
+
 @dataclass(frozen=True)
 class FlipGains:
     """Frozen controller gains (units in the comments)."""
@@ -267,11 +268,11 @@ class FlipController:
         return action
 
     def _slide_force(self, p, target: float) -> float:
-        """Tail slide PD towards ``target`` retraction (m), N."""
+        """Tail slide PD towards ``target`` retraction (m), N (a float, or a batch's array
+        on a batch view)."""
         g = self.gains
         return -g.k_slide_p * (p.tail_retraction() - target) - g.k_slide_d * \
             p.tail_retraction_rate()
-
 
 
 def _masked_act(controller, env, rows, ops) -> np.ndarray:

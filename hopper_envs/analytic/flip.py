@@ -26,8 +26,8 @@ from hopper_envs.ops import SCALAR
 
 def flight_time(hop_height: float, ops=SCALAR) -> float:
     """Eq. (78): flight duration of a ballistic hop of ``hop_height`` (m) above the
-    take-off height, s: ``2 ydot* / g`` with ``ydot* = sqrt(2 g h)`` (floats, or a batch's
-    arrays with ``ops=hopper_envs.ops.ARRAY``)."""
+    take-off height, s: ``2 ydot* / g`` with ``ydot* = sqrt(2 g h)`` (a float, or a batch's
+    array with ``ops=hopper_envs.ops.ARRAY``)."""
     return 2.0 * ops.sqrt(2.0 * GRAVITY * hop_height) / GRAVITY
 
 
