@@ -299,13 +299,16 @@ def test_residual_vector_wrapper_refuses_a_mismatched_baseline():
             gym.make("hopper_envs/TailReorient3D-v0").unwrapped), 2)
 
 
-def test_the_flip_baseline_over_a_batch_is_one_controller_per_episode():
+@pytest.mark.parametrize("gains", [{}, {"armed_flight": False, "thrust_only": False}])
+def test_the_flip_baseline_over_a_batch_is_one_controller_per_episode(gains):
     # FlipController's state machine on the batch view's arrays, against one controller
     # per sub-env built on its freshly reset env (as python -m eval builds it), through
     # every state of the flip: the sub-envs' flips fall on different steps, so each step
-    # mixes states, and the state each row did not act in keeps its own hopper's pump
+    # mixes states, and the state each row did not act in keeps its own hopper's pump;
+    # also with the branches that the default gains skip (a plain hop before the flip
+    # stance, the flip torque through the whole stance)
     from baselines.batch import BatchController
-    from baselines.flip import STATE_NAMES, FlipController
+    from baselines.flip import STATE_NAMES, FlipController, FlipGains
 
     env_id, n, seeds = "hopper_envs/FrontFlip-v0", 3, [40, 41, 42]
     venv = gym.make_vec(env_id, num_envs=n)
@@ -313,21 +316,25 @@ def test_the_flip_baseline_over_a_batch_is_one_controller_per_episode():
     envs = [gym.make(env_id) for _ in range(n)]
     for env, seed in zip(envs, seeds):
         env.reset(seed=seed)
-    singles = [FlipController(env.unwrapped) for env in envs]
-    batch = BatchController(FlipController(venv.unwrapped.envs[0]), n)
-    seen, mixed = set(), 0
+    singles = [FlipController(env.unwrapped, FlipGains(**gains)) for env in envs]
+    batch = BatchController(FlipController(venv.unwrapped.envs[0], FlipGains(**gains)), n)
+    seen, mixed, running = set(), 0, [True] * n  # (a sub-env that fell autoresets)
     for t in range(2200):
         actions = batch.act(venv.unwrapped.view)
-        for i, (env, controller) in enumerate(zip(envs, singles)):
-            assert np.array_equal(actions[i], controller.act(env.unwrapped)), (t, i)
-            env.step(actions[i])
         states = batch.controller.state
-        assert states.tolist() == [c.state for c in singles]
-        seen.update(STATE_NAMES[s] for s in states)
-        mixed += len(set(states.tolist())) > 1
+        for i, (env, controller) in enumerate(zip(envs, singles)):
+            if running[i]:
+                assert np.array_equal(actions[i], controller.act(env.unwrapped)), (t, i)
+                assert states[i] == controller.state, (t, i)
+                seen.add(STATE_NAMES[states[i]])
+                _, _, terminated, _, _ = env.step(actions[i])
+                running[i] = not terminated
+        mixed += len(set(states[running].tolist())) > 1
         venv.step(actions)
     assert seen == set(STATE_NAMES) and mixed > 30
-    assert [e.unwrapped.flip.success for e in envs] == [True] * n
+    if not gains:  # the default gains flip, land and hop on in every sub-env
+        assert running == [True] * n
+        assert [e.unwrapped.flip.success for e in envs] == [True] * n
     venv.close()
 
 
