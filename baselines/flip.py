@@ -199,7 +199,8 @@ class FlipController:
         hopping = ((state == PUMP) | (state == ARMED) | (state == FLIP_STANCE)) \
             & (armed_flight ^ True)
         hop_on = state == HOP_ON
-        slide_rest = self._slide_force(p, 0.0) / self.limits[self._slide]
+        slide_hold = self._slide_force(p, 0.0)  # N, towards the extended tail
+        slide_rest = slide_hold / self.limits[self._slide]
         tail = -g.k_tail_p * (p.tail_angle() - g.tail_hold) - g.k_tail_d * p.tail_rate()
         action = np.zeros(np.shape(state) + (3,), dtype=np.float32)
         choices = []  # (rows, action) in the order of the single env's branches
@@ -210,7 +211,7 @@ class FlipController:
             torques[..., self._hip] = (-g.raibert.k_rp * (leg - g.flip_touchdown_angle)
                                        - g.raibert.k_rd * leg_rate)
             torques[..., self._tail] = tail
-            torques[..., self._slide] = self._slide_force(p, 0.0)
+            torques[..., self._slide] = slide_hold
             choices.append((armed_flight,
                             np.clip(torques / self.limits, -1.0, 1.0).astype(np.float32)))
         if ops.any(hopping):
@@ -259,7 +260,7 @@ class FlipController:
             torques[..., self._hip] = ops.where(retracting, hip_hold, hip_landing)
             torques[..., self._slide] = ops.where(retracting,
                                                   self._slide_force(p, self.travel),
-                                                  self._slide_force(p, 0.0))
+                                                  slide_hold)
             torques[..., self._tail] = tail
             choices.append((spin, np.clip(torques / self.limits, -1.0, 1.0)
                             .astype(np.float32)))
