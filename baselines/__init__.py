@@ -47,8 +47,8 @@ class Controller(Protocol):
     Optionally, a controller written over ``env.ops`` (as the envs' task logic is: floats
     for one env, ``(num_envs,)`` arrays on a vector env's batch view) also acts on a whole
     batch at once: it says so with ``batch_state()`` (its episode state as a dict of
-    numbers) and ``set_batch_state(state)``, and ``baselines.batch.BatchController`` runs
-    it (``EnergyPumpingController``, ``RaibertController``, ``HZDController``).
+    numbers and arrays) and ``set_batch_state(state)``, and ``baselines.batch.BatchController`` runs
+    it (every baseline of the suite does).
     """
 
     def reset(self) -> None:

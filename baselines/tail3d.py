@@ -66,6 +66,12 @@ class Tail3DController:
     ``env.attitude_error_vector``), clock (``env.time``, ``env.dt``,
     ``env.flight_duration``) and returns a normalised action; it never writes simulation
     state.
+
+    It also acts on a vector env's batch view (``baselines.batch``): its episode state is
+    held per row (the tail targets, the loops planned), each step's resolved rate runs on
+    the batch's arrays, and a loop is planned row by row, at most twice an episode. A
+    single env is a batch of one row, run by the same code, so row ``i`` of a batch gets
+    sub-env ``i``'s action, bit for bit.
     """
 
     def __init__(self, env, gains: Tail3DGains = Tail3DGains()):
@@ -81,8 +87,21 @@ class Tail3DController:
 
     def reset(self) -> None:
         """Forget the episode's plan (call at every env reset)."""
-        self._target = None
-        self._loops = []  # (start time, period, signed radius)
+        self.started = False  # the first step has read the tail and planned the first loop
+        self.loops = 0  # loops planned (0-2); a planned loop of period 0 is skipped
+        self.target = np.zeros(3)  # tail targets (pitch, yaw, extension)
+        self.loop_start = np.zeros(2)  # s, per planned loop
+        self.loop_period = np.zeros(2)  # s
+        self.loop_radius = np.zeros(2)  # rad, signed
+
+    def batch_state(self) -> dict:
+        """The episode state, as ``baselines.batch`` stacks it."""
+        return {"started": self.started, "loops": self.loops, "target": self.target,
+                "loop_start": self.loop_start, "loop_period": self.loop_period,
+                "loop_radius": self.loop_radius}
+
+    def set_batch_state(self, state: dict) -> None:
+        self.__dict__.update(state)
 
     # -- geometric phase ---------------------------------------------------------------
     def loop_twist(self, radius: float, samples: int = 120) -> float:
@@ -99,11 +118,13 @@ class Tail3DController:
         return twist_about_z(quat)
 
     @staticmethod
-    def _loop_path(radius: float, phases: np.ndarray) -> np.ndarray:
+    def _loop_path(radius, phases: np.ndarray) -> np.ndarray:
         """(pitch, yaw) on a circle of |radius| through the rest pose; the sign of radius
-        picks the direction (and so the sign of the twist)."""
-        a = abs(radius)
-        return np.column_stack([a * np.sin(phases), radius * (1.0 - np.cos(phases))])
+        picks the direction (and so the sign of the twist). ``radius`` a float, or an
+        array of the phases' shape."""
+        a = np.abs(radius)
+        sin, cos = tail3d._sin_cos(phases)
+        return np.stack([a * sin, radius * (1.0 - cos)], axis=-1)
 
     def _loop_table(self) -> tuple[np.ndarray, np.ndarray]:
         radii = np.linspace(0.0, self.gains.max_loop_radius, 19)
@@ -120,58 +141,91 @@ class Tail3DController:
 
     # -- control -----------------------------------------------------------------------
     def act(self, env) -> np.ndarray:
-        p, g = env.physics, self.gains
-        time = env.time
-        tail = p.tail_state()
-        if self._target is None:
-            self._target = tail.copy()
-            self._plan_loop(env, time, g.loop_period)
-        loop = self._active_loop(time)
-        if loop is None and len(self._loops) == 1 and time >= self._loop_end(0):
-            self._plan_loop(env, time, g.second_loop_period)
-            loop = self._active_loop(time)
-        if loop is not None:
-            start, period, radius = loop
-            phase = 2.0 * math.pi * min(1.0, (time + self.dt - start) / period)
-            self._target[:2] = self._loop_path(radius, np.array([phase]))[0]
-        else:
-            self._target[:2] = self._resolved_rate(env, tail)
-        self._target[2] = self.extension
-        action = (self._target - self._center) / self._half
-        return np.clip(action, -1.0, 1.0).astype(np.float32)
+        """The normalised action: ``(3,)`` on a single env, ``(n, 3)`` on a batch view."""
+        single = env.ops.name == "scalar"
+        rows = lambda x: np.atleast_1d(np.asarray(x))  # noqa: E731  (one row on a single env)
+        time = rows(env.time).astype(float)
+        tail = np.atleast_2d(env.physics.tail_state())
+        started, loops = rows(self.started).copy(), rows(self.loops).copy()
+        target = np.atleast_2d(self.target).copy()
+        start, period, radius = (np.atleast_2d(x).copy() for x in
+                                 (self.loop_start, self.loop_period, self.loop_radius))
+        plan = (start, period, radius, loops)
+        first = ~started
+        if first.any():
+            target[first] = tail[first]
+            self._plan_loops(env, first, time, self.gains.loop_period, *plan)
+            started[first] = True
+        active = self._active(time, start, period)
+        second = ~active.any(axis=1) & (loops == 1) & (time >= start[:, 0] + period[:, 0])
+        if second.any():
+            self._plan_loops(env, second, time, self.gains.second_loop_period, *plan)
+            active = self._active(time, start, period)
+        looping = active.any(axis=1)
+        loop = np.where(active[:, 1], 1, 0)[:, None]  # the running loop (when looping)
+        loop_start, loop_period, loop_radius = (np.take_along_axis(x, loop, axis=1)[:, 0]
+                                                for x in (start, period, radius))
+        fraction = (time + self.dt - loop_start) / np.where(looping, loop_period, 1.0)
+        phase = 2.0 * math.pi * np.minimum(1.0, fraction)
+        target[:, :2] = np.where(looping[:, None], self._loop_path(loop_radius, phase),
+                                 self._resolved_rate(env, target))
+        target[:, 2] = self.extension
+        action = np.clip((target - self._center) / self._half, -1.0, 1.0).astype(np.float32)
+        state = {"started": started, "loops": loops, "target": target, "loop_start": start,
+                 "loop_period": period, "loop_radius": radius}
+        if single:
+            state = {k: v[0].item() if v.ndim == 1 else v[0] for k, v in state.items()}
+            action = action[0]
+        self.set_batch_state(state)
+        return action
 
-    def _plan_loop(self, env, time: float, period: float) -> None:
+    def _plan_loops(self, env, rows: np.ndarray, time: np.ndarray, period: float,
+                    start: np.ndarray, periods: np.ndarray, radius: np.ndarray,
+                    loops: np.ndarray) -> None:
+        """Plan the next loop of each row of ``rows`` (bools) from its twist error, in the
+        arrays given (a loop of period 0 where the twist is too small or the flight too
+        short for it)."""
+        body = np.atleast_2d(env.physics.body_quat())
+        goal = np.atleast_2d(env.target_quat)
         error = np.empty(4)
-        mujoco.mju_mulQuat(error, _conjugate(env.physics.body_quat()), env.target_quat)
-        twist = twist_about_z(error)
-        if abs(twist) < self.gains.twist_threshold \
-                or time + period > env.flight_duration - 2.0 * self.dt:
-            self._loops.append((time, 0.0, 0.0))
-            return
-        self._loops.append((time, period, self.radius_for_twist(twist)))
+        for i in np.flatnonzero(rows):
+            mujoco.mju_mulQuat(error, _conjugate(body[i]), goal[i])
+            twist, k, t = twist_about_z(error), loops[i], float(time[i])
+            start[i, k] = t
+            if abs(twist) < self.gains.twist_threshold \
+                    or t + period > env.flight_duration - 2.0 * self.dt:
+                periods[i, k], radius[i, k] = 0.0, 0.0
+            else:
+                periods[i, k], radius[i, k] = period, self.radius_for_twist(twist)
+            loops[i] = k + 1
 
-    def _loop_end(self, index: int) -> float:
-        start, period, _ = self._loops[index]
-        return start + period
+    @staticmethod
+    def _active(time: np.ndarray, start: np.ndarray, period: np.ndarray) -> np.ndarray:
+        """``(n, 2)`` bools: each planned loop that runs at ``time`` (one at most a row)."""
+        t = time[:, None]
+        return (period > 0.0) & (start <= t) & (t < start + period)
 
-    def _active_loop(self, time: float):
-        for start, period, radius in self._loops:
-            if period > 0.0 and start <= time < start + period:
-                return start, period, radius
-        return None
-
-    def _resolved_rate(self, env, tail: np.ndarray) -> np.ndarray:
+    def _resolved_rate(self, env, target: np.ndarray) -> np.ndarray:
+        """``(n, 2)`` tail (pitch, yaw) targets one step on along the damped least-squares
+        rate towards the target attitude, from the held ``target``."""
         g = self.gains
-        error = env.attitude_error_vector
-        rate = g.k_p * error
-        norm = float(np.linalg.norm(rate))
-        if norm > g.max_body_rate:
-            rate *= g.max_body_rate / norm
-        jac = tail3d.body_rate_jacobian(self.params, tail[0], tail[1], tail[2])
-        tail_rate = jac.T @ np.linalg.solve(jac @ jac.T + g.damping**2 * np.eye(3), rate)
+        rate = g.k_p * np.atleast_2d(env.attitude_error_vector)
+        x, y, z = rate[:, 0], rate[:, 1], rate[:, 2]
+        norm = np.sqrt(x * x + y * y + z * z)
+        rate = np.where((norm > g.max_body_rate)[:, None],
+                        rate * (g.max_body_rate / np.where(norm > 0.0, norm, 1.0))[:, None],
+                        rate)
+        tail = np.atleast_2d(env.physics.tail_state())
+        jac = tail3d.body_rate_jacobian(self.params, tail[:, 0], tail[:, 1], tail[:, 2])
+        # J J^T + lambda^2 1, entry by entry
+        gram = jac[:, :, None, 0] * jac[:, None, :, 0] + jac[:, :, None, 1] * jac[:, None, :, 1]
+        gram = gram + g.damping**2 * np.eye(3)
+        solved = np.linalg.solve(gram, rate[:, :, None])[:, :, 0]
+        tail_rate = (jac[:, 0, :] * solved[:, 0, None] + jac[:, 1, :] * solved[:, 1, None]
+                     + jac[:, 2, :] * solved[:, 2, None])
         low = self.range[:2, 0] + g.hold_margin
         high = self.range[:2, 1] - g.hold_margin
-        return np.clip(self._target[:2] + tail_rate * self.dt, low, high)
+        return np.clip(target[:, :2] + tail_rate * self.dt, low, high)
 
 
 def _conjugate(quat: np.ndarray) -> np.ndarray:

@@ -241,18 +241,30 @@ def test_training_on_native_and_dummy_gives_the_same_policy(tmp_path, residual):
     assert all(np.array_equal(a, b) for a, b in zip(*weights))
 
 
-#: the baselines that act on a batch view's arrays (the others act on a looped batch)
+#: the baselines that act on a batch view's arrays (every task's)
 ON_ARRAYS = ("hopper_envs/VerticalHop-v0", "hopper_envs/ForwardHop-v0",
-             "hopper_envs/FrontFlip-v0", "hopper_envs/BipedWalkHZDPerturbed-v0")
+             "hopper_envs/FrontFlip-v0", "hopper_envs/TailReorient3D-v0",
+             "hopper_envs/BipedWalkHZDPerturbed-v0")
 
 
-@pytest.mark.parametrize("env_id", [*ON_ARRAYS, "hopper_envs/TailReorient3D-v0"])
-def test_residual_vector_env_is_n_residual_envs_bit_for_bit(env_id):
+@pytest.mark.parametrize("env_id, looped", [*((e, False) for e in ON_ARRAYS),
+                                            ("hopper_envs/TailReorient3D-v0", True)])
+def test_residual_vector_env_is_n_residual_envs_bit_for_bit(env_id, looped):
+    # on the batch's arrays (one BatchController), and on a looped batch with one
+    # controller per sub-env's single env (the way for a baseline that does not act on
+    # arrays)
+    from baselines import make_baseline
     from baselines.residual import BaselineResidual, make_residual_vector
+    from hopper_envs.wrappers import ResidualVectorWrapper
 
     n, kwargs = 3, dict(VARIANTS.get(env_id, {}), max_episode_steps=120)
-    venv = make_residual_vector(env_id, n, 0.3, **kwargs)
-    assert venv.batched == (env_id in ON_ARRAYS)
+    if looped:
+        inner = gym.make_vec(env_id, num_envs=n, looped=True, **kwargs)
+        venv = ResidualVectorWrapper(
+            inner, [make_baseline(env_id, e) for e in inner.unwrapped.envs], 0.3)
+    else:
+        venv = make_residual_vector(env_id, n, 0.3, **kwargs)
+    assert venv.batched == (not looped)
     envs = [BaselineResidual(gym.make(env_id, **kwargs), 0.3) for _ in range(n)]
     obs, _ = venv.reset(seed=5)
     assert np.array_equal(obs, np.array([e.reset(seed=5 + i)[0]
@@ -292,11 +304,16 @@ def test_residual_vector_wrapper_refuses_a_mismatched_baseline():
     on_arrays = gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=3)
     with pytest.raises(ValueError, match="2 rows for 3 sub-envs"):
         ResidualVectorWrapper(on_arrays, batch, 0.3)
-    from baselines.tail3d import Tail3DController
+
+    class SingleOnly:  # a controller without batch_state/set_batch_state
+        def reset(self):
+            pass
+
+        def act(self, env):
+            return np.zeros(3, dtype=np.float32)
 
     with pytest.raises(ValueError, match="does not act on batches"):
-        BatchController(Tail3DController(
-            gym.make("hopper_envs/TailReorient3D-v0").unwrapped), 2)
+        BatchController(SingleOnly(), 2)
 
 
 @pytest.mark.parametrize("gains", [{}, {"armed_flight": False, "thrust_only": False}])
@@ -356,6 +373,7 @@ def test_a_batched_baseline_is_looped_where_randomisation_changes_its_constants(
     ("hopper_envs/ForwardHop-v0", "shipped"), ("hopper_envs/FrontFlip-v0", "shipped"),
     ("hopper_envs/BipedWalkHZDPerturbed-v0", "shipped"),
     ("hopper_envs/VerticalHop-v0", "baseline"), ("hopper_envs/TailReorient3D-v0", "random"),
+    ("hopper_envs/TailReorient3D-v0", "baseline"),
     ("hopper_envs/BipedWalkHZDPerturbed-v0", "baseline"), ("hopper_envs/ForwardHop-v0", "baseline"),
 ])
 def test_batched_episodes_are_the_sequential_ones(env_id, spec):

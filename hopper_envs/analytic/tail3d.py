@@ -32,6 +32,7 @@ columns of F are along -y_b and -x_b. A closed loop in (th4, th6) turns the body
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,36 +69,61 @@ class Tail3DParameters:
                    tail_length=float(tail.ipos[2]), tail_offset=float(tail.pos[2]))
 
 
+def _sin_cos(angle) -> tuple[np.ndarray, np.ndarray]:
+    """(sin, cos) of a float or an array of angles, entry by entry through ``math``: a
+    batch's row gets the numbers of its own float, bit for bit (numpy's vectorised
+    kernels may round differently)."""
+    a = np.asarray(angle, dtype=float)
+    flat = a.ravel().tolist()
+    sin = np.fromiter(map(math.sin, flat), dtype=float, count=a.size).reshape(a.shape)
+    cos = np.fromiter(map(math.cos, flat), dtype=float, count=a.size).reshape(a.shape)
+    return sin, cos
+
+
+# The functions below take floats, or (n,) arrays for n tail states at once (a batch):
+# a vector becomes (n, 3) and a matrix (n, 3, k), each row equal, bit for bit, to what its
+# floats give (entry-by-entry products and sums, one LAPACK solve per row).
+
 def tail_direction(pitch: float, yaw: float) -> np.ndarray:
     """Unit tail direction u in the body frame, eq. (157)."""
-    s4, c4, s6, c6 = np.sin(pitch), np.cos(pitch), np.sin(yaw), np.cos(yaw)
-    return np.array([-s4 * c6, s6, c4 * c6])
+    s4, c4 = _sin_cos(pitch)
+    s6, c6 = _sin_cos(yaw)
+    return np.stack([-s4 * c6, s6, c4 * c6], axis=-1)
 
 
 def tail_vector(p: Tail3DParameters, pitch: float, yaw: float, extension: float) -> np.ndarray:
     """r_b, body COM to tail mass in the body frame, m (eq. (157))."""
-    return np.array([0.0, 0.0, p.tail_offset]) \
-        + (p.tail_length + extension) * tail_direction(pitch, yaw)
+    length = p.tail_length + np.asarray(extension, dtype=float)
+    r = length[..., None] * tail_direction(pitch, yaw)
+    r[..., 2] += p.tail_offset
+    return r
 
 
 def locked_inertia(p: Tail3DParameters, pitch: float, yaw: float,
                    extension: float) -> np.ndarray:
     """I_c: the whole robot's inertia about its COM with the tail joints locked, body frame."""
     r = tail_vector(p, pitch, yaw, extension)
-    return (np.diag(p.body_inertia) + p.tail_inertia * np.eye(3)
-            + p.reduced_mass * (r @ r * np.eye(3) - np.outer(r, r)))
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    squared = x * x + y * y + z * z
+    eye = np.eye(3)
+    return (np.diag(p.body_inertia) + p.tail_inertia * eye) + p.reduced_mass * (
+        squared[..., None, None] * eye - r[..., :, None] * r[..., None, :])
 
 
 def coupling_matrix(p: Tail3DParameters, pitch: float, yaw: float,
                     extension: float) -> np.ndarray:
     """F (3 x 2): momentum per unit (pitch, yaw) rate, body frame, kg m^2 (eq. (162))."""
-    length = p.tail_length + extension
+    length = (p.tail_length + np.asarray(extension, dtype=float))[..., None]
     r = tail_vector(p, pitch, yaw, extension)
-    s4, c4, s6, c6 = np.sin(pitch), np.cos(pitch), np.sin(yaw), np.cos(yaw)
-    dr_dpitch = length * np.array([-c4 * c6, 0.0, -s4 * c6])
-    dr_dyaw = length * np.array([s4 * s6, c6, -c4 * s6])
-    spin = np.array([[0.0, -c4], [-1.0, 0.0], [0.0, -s4]])  # tail spin per (pitch, yaw) rate
-    orbit = np.column_stack([np.cross(r, dr_dpitch), np.cross(r, dr_dyaw)])
+    s4, c4 = _sin_cos(pitch)
+    s6, c6 = _sin_cos(yaw)
+    zero, one = np.zeros_like(s4), np.ones_like(s4)
+    dr_dpitch = length * np.stack([-c4 * c6, zero, -s4 * c6], axis=-1)
+    dr_dyaw = length * np.stack([s4 * s6, c6, -c4 * s6], axis=-1)
+    # tail spin per (pitch, yaw) rate: rows [0, -c4], [-1, 0], [0, -s4]
+    spin = np.stack([np.stack([zero, -c4], axis=-1), np.stack([-one, zero], axis=-1),
+                     np.stack([zero, -s4], axis=-1)], axis=-2)
+    orbit = np.stack([np.cross(r, dr_dpitch), np.cross(r, dr_dyaw)], axis=-1)
     return p.reduced_mass * orbit + p.tail_inertia * spin
 
 
