@@ -280,6 +280,40 @@ def test_an_episode_without_a_step_for_stall_time_ends_as_stalled():
         gym.make(ENV, stall_time=0.0)
 
 
+def test_the_fall_penalty_costs_the_step_that_ends_the_episode_early():
+    # a stall and a fall both end the episode early: each costs fall_penalty on its last
+    # step, and no step before it; at the default penalty the term is 0 and the rewards
+    # are those without it
+    def run(actions, **kwargs):
+        env = gym.make(ENV, **kwargs)
+        env.reset(seed=0, options={"target_speed": 0.8})
+        u, out = env.unwrapped, []
+        controller = make_baseline(ENV, u)
+        for _ in range(int(1.0 / u.dt)):
+            action = controller.act(u) if actions is None else actions
+            _, reward, terminated, _, info = env.step(action)
+            out.append((reward, info))
+            if terminated:
+                break
+        return out
+
+    stall = run(None, stall_time=0.3, fall_penalty=50.0)
+    fall = run(np.ones(4, dtype=np.float32), fall_penalty=50.0)
+    assert stall[-1][1]["stalled"] and fall[-1][1]["fallen"] and not fall[-1][1]["stalled"]
+    for steps in (stall, fall):
+        assert steps[-1][1]["reward_fall"] == -50.0
+        assert all(info["reward_fall"] == 0.0 for _, info in steps[:-1])
+        assert all(reward == pytest.approx(sum(v for k, v in info.items()
+                                                if k.startswith("reward_")))
+                   for reward, info in steps)
+    plain = run(None, stall_time=0.3)
+    assert [r for r, _ in plain[:-1]] == [r for r, _ in stall[:-1]]
+    assert len(plain) == len(stall) and plain[-1][0] == pytest.approx(stall[-1][0] + 50.0)
+    assert plain[-1][1]["reward_fall"] == 0.0
+    with pytest.raises(ValueError, match="fall_penalty"):
+        gym.make(ENV, fall_penalty=-1.0)
+
+
 def test_the_analytic_torque_limit_is_the_actuators():
     from baselines.hzd.model import ACTUATOR_TORQUE_LIMIT
 

@@ -16,7 +16,9 @@ NATIVE = [spec.env_id for spec in TASKS.values() if spec.vector_entry_point]
 #: per env: constructor arguments that exercise more of the task (domain randomisation)
 VARIANTS = {"hopper_envs/ForwardHop-v0": dict(
     leg_stiffness_scale_range=(0.8, 1.2), body_mass_scale_range=(0.9, 1.1),
-    tail_mass_scale_range=(0.8, 1.2), friction_range=(0.6, 1.0))}
+    tail_mass_scale_range=(0.8, 1.2), friction_range=(0.6, 1.0), fall_penalty=300.0),
+    # (its pushes and randomisation are the env's own)
+    "hopper_envs/BipedWalkHZDPerturbed-v0": dict(fall_penalty=100.0)}
 
 
 def _same(a, b) -> bool:

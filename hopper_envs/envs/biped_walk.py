@@ -79,6 +79,10 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     - ``reward_upright``: ``upright_weight * exp(-(pitch / pitch_tolerance)^2)``.
     - ``reward_torque``: ``-torque_cost_weight * sum(action^2)`` on the clipped action.
     - ``reward_alive``: ``healthy_reward`` per step, 0 on the step that ends the episode.
+    - ``reward_fall``: ``-fall_penalty`` on the step that ends the episode early (a fall, a
+      stall or a physics fault), else 0 (and always 0 at the default ``fall_penalty = 0``).
+      The alive reward alone values an early end at the alive steps it loses within the
+      discount horizon; the penalty makes it cost more.
 
     ## Starting State
 
@@ -127,6 +131,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     | ``pitch_tolerance``    | float | 0.5            | width of the upright reward, rad |
     | ``torque_cost_weight`` | float | 0.01           | weight of the torque cost |
     | ``healthy_reward``     | float | 1.0            | per-step alive reward |
+    | ``fall_penalty``       | float | 0.0            | reward lost on the step that ends the episode early |
     | ``fall_height``        | float | 0.55           | hip height below which the robot has fallen, m |
     | ``fall_pitch``         | float | 1.0            | torso pitch beyond which it has fallen, rad |
     | ``stall_time``         | float | 1.5            | time without a step that ends the episode, s (the gaits step every 0.56-0.71 s) |
@@ -141,12 +146,13 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
     ## Version History
 
-    - v0: initial version (hopper_envs 0.1.0).
+    - v0: initial version (hopper_envs 0.1.0). ``fall_penalty`` and ``reward_fall`` added
+      later (0 by default: the same rewards as before).
     """
 
     start_keyframe = "gait_start"
     command_name = "target_speed"
-    reward_term_names = ("speed", "upright", "torque", "alive")
+    reward_term_names = ("speed", "upright", "torque", "alive", "fall")
     observation_layout = _OBSERVATION
 
     def __init__(
@@ -161,6 +167,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         pitch_tolerance: float = 0.5,
         torque_cost_weight: float = 0.01,
         healthy_reward: float = 1.0,
+        fall_penalty: float = 0.0,
         fall_height: float = 0.55,
         fall_pitch: float = 1.0,
         stall_time: float = 1.5,
@@ -180,13 +187,14 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         self._command_range = check_range("target_speed_range", target_speed_range, 0.0)
         for name in ("speed_weight", "upright_weight", "torque_cost_weight", "healthy_reward",
-                     "fall_height"):
+                     "fall_penalty", "fall_height"):
             check_nonnegative(name, locals()[name])
         for name in ("speed_tolerance", "speed_filter_time", "pitch_tolerance", "fall_pitch",
                      "push_duration", "stall_time"):
             check_positive(name, locals()[name])
         self._weights = {"speed": float(speed_weight), "upright": float(upright_weight),
-                         "torque": float(torque_cost_weight), "alive": float(healthy_reward)}
+                         "torque": float(torque_cost_weight), "alive": float(healthy_reward),
+                         "fall": float(fall_penalty)}
         self._speed_tolerance = float(speed_tolerance)
         self._speed_filter_time = float(speed_filter_time)
         self._pitch_tolerance = float(pitch_tolerance)
@@ -360,6 +368,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
                                                                 self._pitch_tolerance, ops),
             "torque": -w["torque"] * rewards.cost_ctrl(action),
             "alive": w["alive"] * rewards.reward_alive(healthy),
+            "fall": -w["fall"] * ((healthy ^ True) * 1.0),
         }
 
     def _is_terminated(self) -> bool:
