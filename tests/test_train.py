@@ -186,6 +186,12 @@ def test_hyperparams_overrides():
         parse_overrides(["lr=1"], block)
     with pytest.raises(ValueError, match="not KEY=VALUE"):
         parse_overrides(["n_epochs"], block)
+    # an argument of the algorithm that the block does not set
+    from stable_baselines3 import PPO
+
+    assert parse_overrides(["target_kl=0.01"], block, PPO) == {"target_kl": 0.01}
+    with pytest.raises(ValueError, match="'lr': not a key of the block nor an argument of PPO"):
+        parse_overrides(["lr=1"], block, PPO)
 
 
 def test_training_evaluations_are_evals_episodes_of_the_model(tmp_path):

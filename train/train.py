@@ -18,6 +18,7 @@ learning curve, TensorBoard logs with every ``reward_*`` term, and the final mod
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import shlex
 import sys
@@ -206,16 +207,23 @@ def load_hyperparams(algo: str, env_id: str, residual: bool = False) -> dict:
     return {**block, "residual_scale": scale}
 
 
-def parse_overrides(items: list[str], block: dict) -> dict:
+def parse_overrides(items: list[str], block: dict, algo_cls=None) -> dict:
     """``KEY=VALUE`` strings as a mapping (each value read as YAML); ``ValueError`` naming
-    an item without ``=`` or a key the block does not have."""
+    an item without ``=`` or a key that is neither the block's nor (with ``algo_cls``) a
+    constructor argument of the algorithm (``target_kl`` of PPO, say)."""
+    known = set(block)
+    if algo_cls is not None:
+        known |= set(inspect.signature(algo_cls).parameters) - {"self", "env", "policy"}
     out = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise ValueError(f"{item!r}: not KEY=VALUE")
-        if key not in block:
-            raise ValueError(f"{key!r}: not a key of the block; keys: {sorted(block)}")
+        if key not in known:
+            raise ValueError(f"{key!r}: not a key of the block"
+                             + (f" nor an argument of {algo_cls.__name__}"
+                                if algo_cls is not None else "")
+                             + f"; keys: {sorted(known)}")
         parsed = yaml.safe_load(value)
         if isinstance(parsed, str):  # YAML 1.1 reads 1e-4 (no dot) as a string
             try:
@@ -361,7 +369,7 @@ def main(argv=None) -> Path:
             if getattr(args, key) is not None:
                 config[key] = getattr(args, key)
         try:
-            config.update(parse_overrides(args.hyperparams or [], config))
+            config.update(parse_overrides(args.hyperparams or [], config, algo_cls))
         except ValueError as error:
             raise SystemExit(f"python -m train: error: --hyperparams: {error}") from None
         if args.residual_zero_init:
