@@ -211,3 +211,38 @@ def test_training_evaluations_are_evals_episodes_of_the_model(tmp_path):
         if key in scores:
             assert scores[key] == value, key
     assert EVAL_SEED == 5000  # the validation split's first seed
+
+
+def test_the_action_cost_takes_the_policys_action_from_the_training_reward_alone(tmp_path):
+    # ActionCost: reward - weight * sum(action^2) of the actions stepped, the env's own
+    # reward (and its monitor's returns) unchanged; a run with action_cost records it and
+    # its evaluations score the env's reward
+    pytest.importorskip("stable_baselines3")
+    import gymnasium as gym
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from train.vec_env import ActionCost
+
+    def make():
+        return make_vec_env(lambda: gym.make(ENV), n_envs=2, seed=3, vec_env_cls=DummyVecEnv)
+
+    plain, costly = make(), ActionCost(make(), 0.5)
+    plain.reset(), costly.reset()
+    dim = plain.action_space.shape[0]
+    actions = np.zeros((2, dim), dtype=np.float32)
+    actions[0] = np.linspace(-1.0, 0.5, dim)  # row 1 acts 0: no cost
+    for _ in range(3):
+        plain.step_async(actions)
+        _, r0, _, _ = plain.step_wait()
+        costly.step_async(actions)
+        _, r1, _, infos = costly.step_wait()
+        expected = 0.5 * (actions.astype(np.float64) ** 2).sum(axis=1)
+        np.testing.assert_allclose(r0 - r1, expected, rtol=1e-6)
+        assert [i["action_cost"] for i in infos] == pytest.approx(expected.tolist())
+    with pytest.raises(ValueError, match="action_cost"):
+        ActionCost(make(), -1.0)
+    _train(tmp_path, "--algo", "ppo", "--residual", "--seed", "0", "--run-name", "cost",
+           "--timesteps", "1024", "--hyperparams", "action_cost=0.1")
+    config = yaml.safe_load((tmp_path / "cost" / "config.yml").read_text())
+    assert config["action_cost"] == 0.1

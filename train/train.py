@@ -40,7 +40,7 @@ from hopper_envs.protocol import check_seeds, first_seed
 from hopper_envs.rollout import command_grid, run_seeded, summarize
 from hopper_envs.wrappers import ActionRepeat
 from train.imitate import ImitationSettings, actor_parameters, clone
-from train.vec_env import VEC_KINDS, default_vec, has_native, make_venv
+from train.vec_env import VEC_KINDS, ActionCost, default_vec, has_native, make_venv
 from train import policies, runs, zoo
 
 #: keys of config.yml that are ours or rl-zoo's, not the algorithm's constructor's
@@ -51,7 +51,7 @@ from train import policies, runs, zoo
 _NON_ALGO_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "residual_scale",
                   "env_kwargs", "policy_kwargs", "residual_zero_init",
                   "residual_warmup_steps", "critic_warmup_steps", "imitate",
-                  "action_repeat")
+                  "action_repeat", "action_cost")
 #: seed of the evaluations during training: the first validation seed (model selection's
 #: split, hopper_envs/protocol.py); eval's test seeds start at 10000
 EVAL_SEED = first_seed("validation")
@@ -209,9 +209,10 @@ def load_hyperparams(algo: str, env_id: str, residual: bool = False) -> dict:
 
 def parse_overrides(items: list[str], block: dict, algo_cls=None) -> dict:
     """``KEY=VALUE`` strings as a mapping (each value read as YAML); ``ValueError`` naming
-    an item without ``=`` or a key that is neither the block's nor (with ``algo_cls``) a
-    constructor argument of the algorithm (``target_kl`` of PPO, say)."""
-    known = set(block)
+    an item without ``=`` or a key that is neither the block's, nor ``action_cost``
+    (``train.vec_env.ActionCost``), nor (with ``algo_cls``) a constructor argument of the
+    algorithm (``target_kl`` of PPO, say)."""
+    known = set(block) | {"action_cost"}  # (training's own key: ActionCost)
     if algo_cls is not None:
         known |= set(inspect.signature(algo_cls).parameters) - {"self", "env", "policy"}
     out = {}
@@ -412,6 +413,12 @@ def main(argv=None) -> Path:
     # the evaluations play their own episodes (training_episodes); SB3's EvalCallback
     # only wants an env of the same spaces
     eval_venv = DummyVecEnv([env_fn])
+    if config.get("action_cost"):  # (wrapped alike: VecNormalize's synchronisation)
+        try:
+            venv = ActionCost(venv, config["action_cost"])
+        except ValueError as error:
+            raise SystemExit(f"python -m train: error: --hyperparams: {error}") from None
+        eval_venv = ActionCost(eval_venv, config["action_cost"])
 
     if args.resume:
         model, venv = _load_newest_checkpoint(run_dir, algo_cls, venv, normalize,

@@ -15,7 +15,8 @@
   through ``VecMonitor``, so that training and evaluation vector envs have the same wrapper
   structure, which ``VecNormalize``'s synchronisation needs.)
 
-``make_venv`` builds what ``python -m train --vec native|dummy|subproc`` trains on.
+``make_venv`` builds what ``python -m train --vec native|dummy|subproc`` trains on, and
+``ActionCost`` is the training-only cost on the policy's own action (``action_cost``).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from collections.abc import Sequence
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 from hopper_envs.tasks import task
@@ -153,3 +154,45 @@ def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
     venv = NativeVecEnv(vector, [f"reward_{n}" for n in vector.unwrapped.reward_term_names])
     venv.seed(seed)
     return venv
+
+
+class ActionCost(VecEnvWrapper):
+    """Training's reward minus ``weight * sum(action^2)`` of the policy's own action (the
+    config key ``action_cost``): in a residual run that is the learned residual, which the
+    env's own torque cost cannot tell from the baseline's action. The env, its monitor
+    (the ``episode`` returns of the training log) and every evaluation keep the env's
+    reward; the cost is ``infos[i]["action_cost"]``.
+
+    The actions are those SB3 steps the env with (clipped to the action space); the sum
+    runs over each row's entries in order, in float64.
+
+    Args:
+        venv: the training vector env (under ``VecNormalize``, if any).
+        weight: >= 0; 0 leaves the rewards as they are.
+    """
+
+    def __init__(self, venv: VecEnv, weight: float):
+        super().__init__(venv)
+        weight = float(weight)
+        if not np.isfinite(weight) or weight < 0:
+            raise ValueError(f"action_cost must be a finite number >= 0, got {weight!r}")
+        self.weight = weight
+        self._actions: np.ndarray | None = None
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions)
+        self.venv.step_async(actions)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        observations, rewards, dones, infos = self.venv.step_wait()
+        a = self._actions.reshape(len(rewards), -1).astype(np.float64)
+        cost = a[:, 0] * a[:, 0]
+        for k in range(1, a.shape[1]):
+            cost = cost + a[:, k] * a[:, k]
+        cost = self.weight * cost
+        for info, c in zip(infos, cost.tolist()):
+            info["action_cost"] = c
+        return observations, (rewards - cost).astype(rewards.dtype), dones, infos
+
+    def reset(self) -> np.ndarray:
+        return self.venv.reset()
