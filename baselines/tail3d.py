@@ -162,8 +162,8 @@ class Tail3DController:
             self._plan_loops(env, second, time, self.gains.second_loop_period, *plan)
             active = self._active(time, start, period)
         looping = active.any(axis=1)
-        loop = np.where(active[:, 1], 1, 0)[:, None]  # the running loop (when looping)
-        loop_start, loop_period, loop_radius = (np.take_along_axis(x, loop, axis=1)[:, 0]
+        second_runs = active[:, 1]  # the running loop (when looping) is the second
+        loop_start, loop_period, loop_radius = (np.where(second_runs, x[:, 1], x[:, 0])
                                                 for x in (start, period, radius))
         fraction = (time + self.dt - loop_start) / np.where(looping, loop_period, 1.0)
         phase = 2.0 * math.pi * np.minimum(1.0, fraction)
@@ -219,13 +219,16 @@ class Tail3DController:
         jac = tail3d.body_rate_jacobian(self.params, tail[:, 0], tail[:, 1], tail[:, 2])
         # J J^T + lambda^2 1, entry by entry
         gram = jac[:, :, None, 0] * jac[:, None, :, 0] + jac[:, :, None, 1] * jac[:, None, :, 1]
-        gram = gram + g.damping**2 * np.eye(3)
+        gram = gram + _DAMPING_EYE * g.damping**2
         solved = np.linalg.solve(gram, rate[:, :, None])[:, :, 0]
         tail_rate = (jac[:, 0, :] * solved[:, 0, None] + jac[:, 1, :] * solved[:, 1, None]
                      + jac[:, 2, :] * solved[:, 2, None])
         low = self.range[:2, 0] + g.hold_margin
         high = self.range[:2, 1] - g.hold_margin
         return np.clip(target[:, :2] + tail_rate * self.dt, low, high)
+
+
+_DAMPING_EYE = np.eye(3)
 
 
 def _conjugate(quat: np.ndarray) -> np.ndarray:

@@ -84,6 +84,22 @@ def _sin_cos(angle) -> tuple[np.ndarray, np.ndarray]:
 # a vector becomes (n, 3) and a matrix (n, 3, k), each row equal, bit for bit, to what its
 # floats give (entry-by-entry products and sums, one LAPACK solve per row).
 
+def _geometry(p: Tail3DParameters, pitch, yaw, extension):
+    """The tail's sines and cosines (s4, c4, s6, c6), its length L = l2 + d7, and the
+    components of u (eq. (157)) and of r_b = d5 z_b + L u."""
+    s4, c4 = _sin_cos(pitch)
+    s6, c6 = _sin_cos(yaw)
+    length = p.tail_length + np.asarray(extension, dtype=float)
+    u = (-s4 * c6, s6, c4 * c6)
+    r = (length * u[0], length * u[1], length * u[2] + p.tail_offset)
+    return (s4, c4, s6, c6), length, u, r
+
+
+def _cross(a, b):
+    """a x b of two 3-vectors' components."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
 def tail_direction(pitch: float, yaw: float) -> np.ndarray:
     """Unit tail direction u in the body frame, eq. (157)."""
     s4, c4 = _sin_cos(pitch)
@@ -93,38 +109,48 @@ def tail_direction(pitch: float, yaw: float) -> np.ndarray:
 
 def tail_vector(p: Tail3DParameters, pitch: float, yaw: float, extension: float) -> np.ndarray:
     """r_b, body COM to tail mass in the body frame, m (eq. (157))."""
-    length = p.tail_length + np.asarray(extension, dtype=float)
-    r = length[..., None] * tail_direction(pitch, yaw)
-    r[..., 2] += p.tail_offset
-    return r
+    return np.stack(_geometry(p, pitch, yaw, extension)[3], axis=-1)
+
+
+def _locked_inertia(p: Tail3DParameters, r) -> np.ndarray:
+    """I_c = I_b + I_t 1 + m_r (|r|^2 1 - r r^T) of r_b's components."""
+    squared = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    out = np.empty(np.shape(squared) + (3, 3))
+    for i in range(3):
+        for j in range(3):
+            out[..., i, j] = (p.body_inertia[i] + p.tail_inertia) \
+                + p.reduced_mass * (squared - r[i] * r[i]) if i == j \
+                else p.reduced_mass * -(r[i] * r[j])
+    return out
+
+
+def _coupling_matrix(p: Tail3DParameters, geometry) -> np.ndarray:
+    """F = m_r [r x dr/dth4, r x dr/dth6] + I_t [dw/dth4_dot, dw/dth6_dot] of ``_geometry``."""
+    (s4, c4, s6, c6), length, _, r = geometry
+    dr_dpitch = (length * (-c4 * c6), 0.0, length * (-s4 * c6))
+    dr_dyaw = (length * (s4 * s6), length * c6, length * (-c4 * s6))
+    orbit = (_cross(r, dr_dpitch), _cross(r, dr_dyaw))
+    # tail spin per (pitch, yaw) rate: rows [0, -c4], [-1, 0], [0, -s4]
+    spin = ((None, -c4), (-1.0, None), (None, -s4))
+    m_r, i_t = p.reduced_mass, p.tail_inertia
+    out = np.empty(np.shape(s4) + (3, 2))
+    for i in range(3):
+        for k in range(2):
+            w = spin[i][k]
+            out[..., i, k] = m_r * orbit[k][i] if w is None else m_r * orbit[k][i] + i_t * w
+    return out
 
 
 def locked_inertia(p: Tail3DParameters, pitch: float, yaw: float,
                    extension: float) -> np.ndarray:
     """I_c: the whole robot's inertia about its COM with the tail joints locked, body frame."""
-    r = tail_vector(p, pitch, yaw, extension)
-    x, y, z = r[..., 0], r[..., 1], r[..., 2]
-    squared = x * x + y * y + z * z
-    eye = np.eye(3)
-    return (np.diag(p.body_inertia) + p.tail_inertia * eye) + p.reduced_mass * (
-        squared[..., None, None] * eye - r[..., :, None] * r[..., None, :])
+    return _locked_inertia(p, _geometry(p, pitch, yaw, extension)[3])
 
 
 def coupling_matrix(p: Tail3DParameters, pitch: float, yaw: float,
                     extension: float) -> np.ndarray:
     """F (3 x 2): momentum per unit (pitch, yaw) rate, body frame, kg m^2 (eq. (162))."""
-    length = (p.tail_length + np.asarray(extension, dtype=float))[..., None]
-    r = tail_vector(p, pitch, yaw, extension)
-    s4, c4 = _sin_cos(pitch)
-    s6, c6 = _sin_cos(yaw)
-    zero, one = np.zeros_like(s4), np.ones_like(s4)
-    dr_dpitch = length * np.stack([-c4 * c6, zero, -s4 * c6], axis=-1)
-    dr_dyaw = length * np.stack([s4 * s6, c6, -c4 * s6], axis=-1)
-    # tail spin per (pitch, yaw) rate: rows [0, -c4], [-1, 0], [0, -s4]
-    spin = np.stack([np.stack([zero, -c4], axis=-1), np.stack([-one, zero], axis=-1),
-                     np.stack([zero, -s4], axis=-1)], axis=-2)
-    orbit = np.stack([np.cross(r, dr_dpitch), np.cross(r, dr_dyaw)], axis=-1)
-    return p.reduced_mass * orbit + p.tail_inertia * spin
+    return _coupling_matrix(p, _geometry(p, pitch, yaw, extension))
 
 
 def extension_coupling(p: Tail3DParameters, pitch: float, yaw: float) -> np.ndarray:
@@ -137,8 +163,8 @@ def body_rate_jacobian(p: Tail3DParameters, pitch: float, yaw: float,
                        extension: float) -> np.ndarray:
     """J_omega = -I_c^-1 F (3 x 2): body angular velocity (body frame) per tail rate at zero
     angular momentum, eq. (164)."""
-    return -np.linalg.solve(locked_inertia(p, pitch, yaw, extension),
-                            coupling_matrix(p, pitch, yaw, extension))
+    geometry = _geometry(p, pitch, yaw, extension)
+    return -np.linalg.solve(_locked_inertia(p, geometry[3]), _coupling_matrix(p, geometry))
 
 
 def body_angular_velocity(p: Tail3DParameters, tail: np.ndarray, tail_rate: np.ndarray,
