@@ -196,3 +196,24 @@ def test_mechanism_kinematics_invert_and_differentiate_to_j_mt():
             (np.subtract(tail3d.motor_from_tail(pitch, yaw + h, ratio), phi)) / h])
         np.testing.assert_allclose(numeric, tail3d.motor_jacobian(yaw, ratio), rtol=1e-4,
                                    atol=1e-5)
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.08])
+def test_the_kinematics_of_many_tail_states_are_each_states_bit_for_bit(model, offset):
+    # (n,) arrays of tail states (a batch's rows, for the 3D tail baseline on arrays) give
+    # each state's matrices to the last bit, and the Jacobian is -I_c^-1 F
+    params = tail3d.Tail3DParameters.from_model(model)
+    params = tail3d.Tail3DParameters(**{**params.__dict__, "tail_offset": offset})
+    rng = np.random.default_rng(3)
+    pitch, yaw, ext = rng.uniform(-1.2, 1.2, 40), rng.uniform(-1.2, 1.2, 40), \
+        rng.uniform(0.0, 0.05, 40)
+    for f in (tail3d.tail_vector, tail3d.locked_inertia, tail3d.coupling_matrix,
+              tail3d.body_rate_jacobian):
+        rows = f(params, pitch, yaw, ext)
+        assert rows.shape[0] == 40
+        for i in range(40):
+            assert np.array_equal(rows[i], f(params, pitch[i], yaw[i], ext[i])), (f, i)
+    i_c = tail3d.locked_inertia(params, pitch[0], yaw[0], ext[0])
+    f_m = tail3d.coupling_matrix(params, pitch[0], yaw[0], ext[0])
+    np.testing.assert_allclose(tail3d.body_rate_jacobian(params, pitch[0], yaw[0], ext[0]),
+                               -np.linalg.inv(i_c) @ f_m, rtol=1e-12, atol=1e-14)

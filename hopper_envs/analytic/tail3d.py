@@ -85,19 +85,20 @@ def _sin_cos(angle) -> tuple[np.ndarray, np.ndarray]:
 # floats give (entry-by-entry products and sums, one LAPACK solve per row).
 
 def _geometry(p: Tail3DParameters, pitch, yaw, extension):
-    """The tail's sines and cosines (s4, c4, s6, c6), its length L = l2 + d7, and the
-    components of u (eq. (157)) and of r_b = d5 z_b + L u."""
+    """The tail's sines and cosines (s4, c4, s6, c6), its length L = l2 + d7, and r_b =
+    d5 z_b + L u (eq. (157)) as a ``(..., 3)`` array."""
     s4, c4 = _sin_cos(pitch)
     s6, c6 = _sin_cos(yaw)
     length = p.tail_length + np.asarray(extension, dtype=float)
-    u = (-s4 * c6, s6, c4 * c6)
-    r = (length * u[0], length * u[1], length * u[2] + p.tail_offset)
-    return (s4, c4, s6, c6), length, u, r
+    r = np.empty(length.shape + (3,))
+    r[..., 0] = length * (-s4 * c6)
+    r[..., 1] = length * s6
+    r[..., 2] = length * (c4 * c6) + p.tail_offset
+    return (s4, c4, s6, c6), length, r
 
 
-def _cross(a, b):
-    """a x b of two 3-vectors' components."""
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+#: the components of a x b: a[_NEXT] * b[_LAST] - a[_LAST] * b[_NEXT]
+_NEXT, _LAST = [1, 2, 0], [2, 0, 1]
 
 
 def tail_direction(pitch: float, yaw: float) -> np.ndarray:
@@ -109,42 +110,39 @@ def tail_direction(pitch: float, yaw: float) -> np.ndarray:
 
 def tail_vector(p: Tail3DParameters, pitch: float, yaw: float, extension: float) -> np.ndarray:
     """r_b, body COM to tail mass in the body frame, m (eq. (157))."""
-    return np.stack(_geometry(p, pitch, yaw, extension)[3], axis=-1)
+    return _geometry(p, pitch, yaw, extension)[2]
 
 
-def _locked_inertia(p: Tail3DParameters, r) -> np.ndarray:
-    """I_c = I_b + I_t 1 + m_r (|r|^2 1 - r r^T) of r_b's components."""
-    squared = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
-    out = np.empty(np.shape(squared) + (3, 3))
-    for i in range(3):
-        for j in range(3):
-            out[..., i, j] = (p.body_inertia[i] + p.tail_inertia) \
-                + p.reduced_mass * (squared - r[i] * r[i]) if i == j \
-                else p.reduced_mass * -(r[i] * r[j])
-    return out
+def _locked_inertia(p: Tail3DParameters, r: np.ndarray) -> np.ndarray:
+    """I_c = I_b + I_t 1 + m_r (|r|^2 1 - r r^T) of r_b (``(..., 3)``)."""
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    squared = x * x + y * y + z * z
+    return (np.diag(p.body_inertia) + p.tail_inertia * _EYE) + p.reduced_mass * (
+        squared[..., None, None] * _EYE - r[..., :, None] * r[..., None, :])
 
 
 def _coupling_matrix(p: Tail3DParameters, geometry) -> np.ndarray:
     """F = m_r [r x dr/dth4, r x dr/dth6] + I_t [dw/dth4_dot, dw/dth6_dot] of ``_geometry``."""
-    (s4, c4, s6, c6), length, _, r = geometry
-    dr_dpitch = (length * (-c4 * c6), 0.0, length * (-s4 * c6))
-    dr_dyaw = (length * (s4 * s6), length * c6, length * (-c4 * s6))
-    orbit = (_cross(r, dr_dpitch), _cross(r, dr_dyaw))
+    (s4, c4, s6, c6), length, r = geometry
+    # columns dr/dth4 = L (-c4 c6, 0, -s4 c6), dr/dth6 = L (s4 s6, c6, -c4 s6)
+    dr = np.zeros(length.shape + (3, 2))
+    dr[..., 0, 0], dr[..., 0, 1] = length * (-c4 * c6), length * (s4 * s6)
+    dr[..., 1, 1] = length * c6
+    dr[..., 2, 0], dr[..., 2, 1] = length * (-s4 * c6), length * (-c4 * s6)
+    orbit = r[..., _NEXT, None] * dr[..., _LAST, :] - r[..., _LAST, None] * dr[..., _NEXT, :]
     # tail spin per (pitch, yaw) rate: rows [0, -c4], [-1, 0], [0, -s4]
-    spin = ((None, -c4), (-1.0, None), (None, -s4))
-    m_r, i_t = p.reduced_mass, p.tail_inertia
-    out = np.empty(np.shape(s4) + (3, 2))
-    for i in range(3):
-        for k in range(2):
-            w = spin[i][k]
-            out[..., i, k] = m_r * orbit[k][i] if w is None else m_r * orbit[k][i] + i_t * w
-    return out
+    spin = np.zeros(length.shape + (3, 2))
+    spin[..., 0, 1], spin[..., 1, 0], spin[..., 2, 1] = -c4, -1.0, -s4
+    return p.reduced_mass * orbit + p.tail_inertia * spin
+
+
+_EYE = np.eye(3)
 
 
 def locked_inertia(p: Tail3DParameters, pitch: float, yaw: float,
                    extension: float) -> np.ndarray:
     """I_c: the whole robot's inertia about its COM with the tail joints locked, body frame."""
-    return _locked_inertia(p, _geometry(p, pitch, yaw, extension)[3])
+    return _locked_inertia(p, _geometry(p, pitch, yaw, extension)[2])
 
 
 def coupling_matrix(p: Tail3DParameters, pitch: float, yaw: float,
@@ -164,7 +162,7 @@ def body_rate_jacobian(p: Tail3DParameters, pitch: float, yaw: float,
     """J_omega = -I_c^-1 F (3 x 2): body angular velocity (body frame) per tail rate at zero
     angular momentum, eq. (164)."""
     geometry = _geometry(p, pitch, yaw, extension)
-    return -np.linalg.solve(_locked_inertia(p, geometry[3]), _coupling_matrix(p, geometry))
+    return -np.linalg.solve(_locked_inertia(p, geometry[2]), _coupling_matrix(p, geometry))
 
 
 def body_angular_velocity(p: Tail3DParameters, tail: np.ndarray, tail_rate: np.ndarray,
