@@ -84,16 +84,16 @@ def run_episode(env, policy, env_id: str, seed: int, options: dict,
 
 #: episodes per native vector env of ``run_seeded``
 BATCH_EPISODES = 64
+
+
 def batched(env_id: str, policy) -> bool:
     """Whether ``run_seeded`` runs ``policy``'s episodes in batch: a policy that says so
     (``policy.batched``: a learned one, whose batched inference is what pays, and a
     baseline that acts on a batch view's arrays, ``baselines.batch``) on a task with a
     native vector env. The other analytic policies run one episode at a time: a looped
     vector env copies every simulation back to its single env at each step, for no gain.
-    (Short episodes batch too: 20 of TailReorient3D's 50-step episodes took 1.2-1.6 s in
-    batch against 7 s one by one for the baseline, which builds its loop table once per
-    batch rather than once per episode, and 1.1-1.4 s against 2.5-3.4 s for its residual,
-    with the same episodes.)"""
+    Short episodes (TailReorient3D's 50 steps) batch too: a batch builds one baseline,
+    where one-by-one episodes build one each (README, "Vector environments")."""
     spec = task(env_id)
     return getattr(policy, "batched", False) and spec.vector_entry_point is not None
 
