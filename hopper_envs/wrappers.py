@@ -190,6 +190,62 @@ class ActionRepeat(gym.Wrapper):
         return observation, total, terminated, truncated, info
 
 
+class ActionRepeatVector(gym.vector.VectorWrapper):
+    """``ActionRepeat`` for each sub-env of a native vector env (``hopper_envs.envs.vector``,
+    possibly under a ``ResidualVectorWrapper``): each sub-env gets what ``ActionRepeat``
+    would give it, bit for bit.
+
+    One ``step`` steps the vector env up to ``repeat`` times with the same actions. A
+    sub-env whose episode ends stands still for the rest of the step (``set_active``), so
+    it ends there, as ``ActionRepeat`` does; the others go on. Each sub-env returns its last
+    step's observation, flags and info, and the sum of its rewards, with its count in
+    ``info["repeated_steps"]``. A sub-env that the ``NEXT_STEP`` autoreset resets in this
+    step only resets (reward 0, ``repeated_steps`` 0), as a Gymnasium vector env of
+    ``ActionRepeat`` envs does.
+
+    Args:
+        venv: the native vector env (its ``unwrapped`` has ``set_active``).
+        repeat: env steps per action, >= 1.
+    """
+
+    def __init__(self, venv, repeat: int):
+        super().__init__(venv)
+        self.repeat = check_repeat(repeat)
+        if not callable(getattr(venv.unwrapped, "set_active", None)):
+            raise ValueError(f"venv={venv!r}: an action repeat over a vector env needs a "
+                             "native vector env (gym.make_vec of this suite)")
+
+    def step(self, actions):
+        inner = self.env.unwrapped
+        outer = inner.active  # the caller's mask, restored at the end
+        stepping = outer & ~inner.autoresetting
+        observation, reward, terminated, truncated, info = self.env.step(actions)
+        reward = np.array(reward, dtype=np.float64)
+        info = {k: np.array(v, copy=True) for k, v in info.items()}
+        taken = stepping.astype(np.int64)
+        going = stepping & ~(terminated | truncated)
+        try:
+            for _ in range(1, self.repeat):
+                if not going.any():
+                    break
+                inner.set_active(going)
+                obs, r, te, tr, more = self.env.step(actions)
+                observation[going] = obs[going]
+                reward[going] += r[going]
+                terminated[going], truncated[going] = te[going], tr[going]
+                for key, value in more.items():
+                    if key in info:
+                        info[key][going] = value[going]
+                    else:  # (a key that the first step did not have)
+                        info[key] = np.array(value, copy=True)
+                taken[going] += 1
+                going &= ~(te | tr)
+        finally:
+            inner.set_active(outer)
+        info["repeated_steps"], info["_repeated_steps"] = taken, stepping
+        return observation, reward, terminated, truncated, info
+
+
 def check_repeat(repeat) -> int:
     """An action repeat: an int >= 1 (``ValueError`` naming it)."""
     if isinstance(repeat, bool) or not isinstance(repeat, (int, np.integer)) or repeat < 1:

@@ -14,7 +14,7 @@ import pytest
 
 import hopper_envs  # noqa: F401
 from hopper_envs.rollout import run_episode, run_episodes
-from hopper_envs.wrappers import ActionRepeat, HeldActions
+from hopper_envs.wrappers import ActionRepeat, ActionRepeatVector, HeldActions
 
 ENV = "hopper_envs/ForwardHop-v0"
 
@@ -101,8 +101,81 @@ def test_a_held_policy_plays_the_episode_the_wrapper_trains_on(repeat_run):
     assert [s for s in batch[0].steps] == episode.steps
 
 
+@pytest.mark.parametrize("residual", [False, True])
+def test_the_vector_action_repeat_is_n_action_repeat_envs_bit_for_bit(residual):
+    # random actions fall at different steps in each sub-env (termination, mostly inside a
+    # repeat of 7), and the time limit ends episodes inside one (truncation; the baseline
+    # holds the residual env up for longer); the NEXT_STEP autoreset is done by hand on the
+    # single envs
+    from baselines.residual import BaselineResidual, make_residual_vector
+
+    n, repeat, kwargs = 3, 7, dict(max_episode_steps=300 if residual else 100)
+    if residual:
+        inner = make_residual_vector(ENV, n, 1.0, **kwargs)
+        envs = [BaselineResidual(gym.make(ENV, **kwargs), 1.0) for _ in range(n)]
+    else:
+        inner = gym.make_vec(ENV, num_envs=n, **kwargs)
+        envs = [gym.make(ENV, **kwargs) for _ in range(n)]
+    venv = ActionRepeatVector(inner, repeat)
+    envs = [ActionRepeat(e, repeat) for e in envs]
+    obs, _ = venv.reset(seed=11)
+    assert np.array_equal(obs, np.array([e.reset(seed=11 + i)[0]
+                                         for i, e in enumerate(envs)]))
+    rng = np.random.default_rng(2)
+    autoreset, ends, partial, flags = [False] * n, 0, 0, set()
+    for t in range(150):
+        actions = rng.uniform(-1, 1, venv.action_space.shape).astype(np.float32)
+        obs, reward, terminated, truncated, info = venv.step(actions)
+        assert venv.unwrapped.active.all()  # the caller's mask is back
+        for i, env in enumerate(envs):
+            if autoreset[i]:
+                o, single = env.reset()
+                r, te, tr, taken = 0.0, False, False, 0
+            else:
+                o, r, te, tr, single = env.step(actions[i])
+                taken = single["repeated_steps"]
+                partial += taken < repeat
+            autoreset[i] = te or tr
+            ends += autoreset[i]
+            if autoreset[i]:
+                flags.add((te, tr))
+            assert np.array_equal(o, obs[i]), (t, i)
+            assert (r, te, tr) == (reward[i], terminated[i], truncated[i]), (t, i)
+            assert info["repeated_steps"][i] == taken, (t, i)
+            for key, value in single.items():
+                if "." not in key and key != "repeated_steps":
+                    assert np.array_equal(np.asarray(value), info[key][i]), (t, i, key)
+    assert ends >= n * 2 and partial >= 4 and flags == {(True, False), (False, True)}
+    venv.close()
+
+
+def test_the_vector_action_repeat_needs_a_native_vector_env():
+    sync = gym.vector.SyncVectorEnv([lambda: gym.make(ENV)])
+    with pytest.raises(ValueError, match="native vector env"):
+        ActionRepeatVector(sync, 3)
+    with pytest.raises(ValueError, match="action_repeat"):
+        ActionRepeatVector(gym.make_vec(ENV, num_envs=2), 0)
+
+
+def test_training_with_an_action_repeat_on_native_and_dummy_gives_the_same_policy(tmp_path):
+    # the residual warm-up sets the scale through the action repeat's wrapper
+    from stable_baselines3 import PPO
+
+    from train.train import main
+
+    weights = []
+    for vec in ("native", "dummy"):
+        run = main(["--env", ENV, "--algo", "ppo", "--residual", "--residual-warmup", "128",
+                    "--action-repeat", "4", "--timesteps", "512", "--n-envs", "2",
+                    "--n-steps", "128", "--vec", vec, "--eval-freq", "100000",
+                    "--log-dir", str(tmp_path), "--run-name", vec, "--no-progress-bar"])
+        policy = PPO.load(run / "final" / "model.zip", device="cpu").policy
+        weights.append([p.detach().numpy().copy() for p in policy.parameters()])
+    assert all(np.array_equal(a, b) for a, b in zip(*weights))
+
+
 def test_action_repeat_is_refused_where_it_cannot_train(tmp_path):
-    for extra in (["--imitate"], ["--vec", "native"], ["--action-repeat", "0"]):
+    for extra in (["--imitate"], ["--action-repeat", "0"]):
         cmd = [sys.executable, "-m", "train", "--env", ENV, "--algo", "ppo",
                "--action-repeat", "4", *extra, "--log-dir", str(tmp_path)]
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)

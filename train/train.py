@@ -171,11 +171,9 @@ def parse_args(argv=None) -> Args:
         p.error("--critic-warmup needs --imitate (a residual run's is --residual-warmup)")
     if args.action_repeat is not None and args.action_repeat < 1:
         p.error(f"--action-repeat must be >= 1, got {args.action_repeat}")
-    if (args.action_repeat or 1) > 1 and (args.imitate or args.vec == "native"
-                                          or args.engine != "sb3"):
-        p.error("--action-repeat trains through a wrapper of the single env: not with "
-                + ("--imitate" if args.imitate else "--vec native" if args.vec == "native"
-                   else f"--engine {args.engine}"))
+    if (args.action_repeat or 1) > 1 and (args.imitate or args.engine != "sb3"):
+        p.error("--action-repeat is not for "
+                + ("--imitate" if args.imitate else f"--engine {args.engine}"))
     if args.critic_warmup is not None and args.critic_warmup < 0:
         p.error(f"--critic-warmup must be >= 0, got {args.critic_warmup}")
     try:  # a run's seed (its sub-envs': seed + i, checked with n_envs) is a training seed
@@ -404,10 +402,10 @@ def main(argv=None) -> Path:
 
     normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
         else None
-    vec = args.vec or ("dummy" if repeat > 1 else default_vec(args.env, config["n_envs"]))
+    vec = args.vec or default_vec(args.env, config["n_envs"])
     try:
         venv = make_venv(vec, args.env, config["n_envs"], args.seed, env_fn, env_kwargs,
-                         args.residual, scale)
+                         args.residual, scale, repeat)
     except ValueError as error:
         raise SystemExit(f"python -m train: error: --vec {vec}: {error}") from None
     # the evaluations play their own episodes (training_episodes); SB3's EvalCallback

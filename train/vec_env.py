@@ -31,6 +31,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 from hopper_envs.tasks import task
+from hopper_envs.wrappers import ActionRepeatVector
 
 VEC_KINDS = ("native", "dummy", "subproc")
 
@@ -93,15 +94,24 @@ class NativeVecEnv(VecEnv):
     def close(self) -> None:
         self.venv.close()
 
+    def _owner(self, name: str):
+        """The outermost of the vector env's wrappers (or the env) that has ``name``:
+        Gymnasium's vector wrappers do not forward attributes."""
+        venv = self.venv
+        while not hasattr(venv, name) and isinstance(venv, gym.vector.VectorWrapper):
+            venv = venv.env
+        return venv
+
     def get_attr(self, attr_name, indices=None):
-        return [getattr(self.venv, attr_name) for _ in self._get_indices(indices)]
+        return [getattr(self._owner(attr_name), attr_name)
+                for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name, value, indices=None) -> None:
-        setattr(self.venv, attr_name, value)
+        setattr(self._owner(attr_name), attr_name, value)
 
     def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
-        return [getattr(self.venv, method_name)(*method_args, **method_kwargs)
-                for _ in self._get_indices(indices)]
+        method = getattr(self._owner(method_name), method_name)
+        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
 
     def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
@@ -128,14 +138,16 @@ def default_vec(env_id: str, n_envs: int) -> str:
 
 def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
               env_kwargs: dict | None = None, residual: bool = False,
-              residual_scale: float = 0.0) -> VecEnv:
+              residual_scale: float = 0.0, action_repeat: int = 1) -> VecEnv:
     """The SB3 vector env of ``python -m train --vec kind``, seeded with ``seed`` (sub-env
     ``i`` gets ``seed + i`` in every kind) and monitored (``info["episode"]``).
 
     ``native``: ``gym.make_vec`` (``NativeVecEnv``, needs the task's native vector env; a
-    residual run's is looped, with one baseline per sub-env), with the ``reward_<term>``
-    info keys; ``dummy`` and ``subproc``: SB3's ``make_vec_env`` of ``env_fn`` with
-    ``DummyVecEnv`` or ``SubprocVecEnv``. Every kind gives the same episodes.
+    residual run's is ``baselines.residual.make_residual_vector``'s, and
+    ``action_repeat > 1`` wraps it in ``ActionRepeatVector``), with the ``reward_<term>``
+    info keys; ``dummy`` and ``subproc``: SB3's ``make_vec_env`` of ``env_fn`` (which then
+    holds the residual and the action repeat itself) with ``DummyVecEnv`` or
+    ``SubprocVecEnv``. Every kind gives the same episodes.
     """
     if kind not in VEC_KINDS:
         raise ValueError(f"vec={kind!r}: unknown; known: {list(VEC_KINDS)}")
@@ -151,6 +163,8 @@ def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
         vector = make_residual_vector(env_id, n_envs, residual_scale, **(env_kwargs or {}))
     else:
         vector = gym.make_vec(env_id, num_envs=n_envs, **(env_kwargs or {}))
+    if action_repeat > 1:
+        vector = ActionRepeatVector(vector, action_repeat)
     venv = NativeVecEnv(vector, [f"reward_{n}" for n in vector.unwrapped.reward_term_names])
     venv.seed(seed)
     return venv
