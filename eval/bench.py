@@ -28,6 +28,11 @@ table gives env steps/s, also as a ratio to the same raw single-thread limit:
   block, on SB3's ``DummyVecEnv`` (today's path) and on the native vector env, for
   ``--ppo-steps`` steps; and ``ppo native 64``: the same on 64 sub-envs with the block's
   rollout size (``n_steps`` = block ``n_envs * n_steps / 64``);
+* ``ppo residual``: PPO end to end with the shipped PPO residual's recipe (its first
+  seed's ``config.yml``: block, residual scale, action repeat) on the vector env that
+  ``python -m train`` picks for it, and ``ppo residual 16``: the same on 16 native sub-envs
+  with the recipe's rollout size. With an action repeat K, each agent step is K env steps
+  and the figure counts env steps;
 * ``residual 64``: the residual vector env (its baseline on the batch's arrays, else one
   per sub-env on a looped batch) at N = 64 with batched inference of a shipped residual
   policy (or a fresh PPO policy);
@@ -197,37 +202,64 @@ def time_batch(env_id: str, steps: int, n: int = 64) -> float:
     return seconds
 
 
-def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None) -> float:
-    """Seconds per env step of PPO learning ``steps`` steps with the env's yml block on
-    ``--vec vec`` (``n_envs`` sub-envs with the block's rollout size, when given)."""
+def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
+             config: dict | None = None) -> float:
+    """Seconds per env step of PPO learning ``steps`` env steps with the env's yml block
+    (or ``config``, a run's ``config.yml``: with ``residual_scale``, a residual run, and
+    with ``action_repeat``, each action held for that many env steps) on ``--vec vec``
+    (``n_envs`` sub-envs with the same rollout size, when given)."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from hopper_envs.wrappers import ActionRepeat
     from train import policies
     from train.train import _NON_ALGO_KEYS, _expression, load_hyperparams
     from train.vec_env import make_venv
 
     torch.set_num_threads(1)
-    config = load_hyperparams("ppo", env_id)
+    config = dict(config or load_hyperparams("ppo", env_id))
     if n_envs is not None:
         rollout = config["n_envs"] * config["n_steps"]
         config["n_envs"], config["n_steps"] = n_envs, max(1, rollout // n_envs)
     env_kwargs = config.get("env_kwargs") or {}
-    venv = make_venv(vec, env_id, config["n_envs"], 0,
-                     lambda: policies.make_env(env_id, env_kwargs), env_kwargs)
+    residual = "residual_scale" in config
+    scale = float(config.get("residual_scale", 0.0))
+    repeat = int(config.get("action_repeat", 1))
+
+    def env_fn():
+        env = policies.make_env(env_id, env_kwargs, residual, scale)
+        return ActionRepeat(env, repeat) if repeat > 1 else env
+
+    venv = make_venv(vec, env_id, config["n_envs"], 0, env_fn, env_kwargs, residual, scale,
+                     repeat)
     if config.get("normalize"):
         venv = VecNormalize(venv, **_expression(config["normalize"]))
     kwargs = {k: v for k, v in config.items() if k not in _NON_ALGO_KEYS}
     model = PPO(config["policy"], venv, seed=0, device="cpu",
                 policy_kwargs=_expression(config.get("policy_kwargs", "dict()")), **kwargs)
-    rollout = config["n_envs"] * config["n_steps"]
-    total = max(rollout, steps // rollout * rollout)
+    rollout = config["n_envs"] * config["n_steps"]  # agent steps
+    total = max(rollout, steps // repeat // rollout * rollout)
     t = time.perf_counter()
     model.learn(total_timesteps=total)
-    seconds = (time.perf_counter() - t) / total
+    seconds = (time.perf_counter() - t) / (total * repeat)
     venv.close()
     return seconds
+
+
+def shipped_residual_config(env_id: str) -> dict | None:
+    """The ``config.yml`` of the env's shipped PPO residual (its first training seed), or
+    None where none is shipped."""
+    import yaml
+
+    from train.policies import run_folders, shipped_runs
+
+    for folder in shipped_runs(env_id):
+        for run in run_folders(folder)[:1]:
+            meta = json.loads((run / "run.json").read_text())
+            if meta["residual"] and meta.get("algo") == "ppo":
+                return yaml.safe_load((run / "config.yml").read_text())
+    return None
 
 
 def time_residual_vector(env_id: str, steps: int, n: int = 64) -> float:
@@ -300,6 +332,14 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
         out["ppo dummy"] = 1.0 / time_ppo(env_id, "dummy", ppo_steps)
         out["ppo native"] = 1.0 / time_ppo(env_id, "native", ppo_steps)
         out["ppo native 64"] = 1.0 / time_ppo(env_id, "native", ppo_steps, n_envs=64)
+        recipe = shipped_residual_config(env_id)
+        if recipe is not None:
+            from train.vec_env import default_vec
+
+            out["ppo residual"] = 1.0 / time_ppo(env_id, default_vec(env_id, recipe["n_envs"]),
+                                                 ppo_steps, config=recipe)
+            out["ppo residual 16"] = 1.0 / time_ppo(env_id, "native", ppo_steps, n_envs=16,
+                                                    config=recipe)
     return out
 
 
@@ -367,7 +407,8 @@ def main(argv=None) -> int:
                                               args.repeats, args.ppo_steps, args.policy)
     if vector:
         columns = ("native 1", "native 16", "native 64", "batch 64", "sync 16", "async 16",
-                   "residual 64", "ppo dummy", "ppo native", "ppo native 64")
+                   "residual 64", "ppo dummy", "ppo native", "ppo native 64",
+                   "ppo residual", "ppo residual 16")
         print("\n| env (vector) | " + " | ".join(f"{c} (steps/s, x raw)" for c in columns)
               + " |")
         print("|---|" + "---|" * len(columns))
