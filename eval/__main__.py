@@ -1,5 +1,5 @@
-"""``python -m eval [bench|select] ...``: evaluation (default), the steps/s benchmark, or
-model selection on the validation seeds."""
+"""``python -m eval [bench|select|curves] ...``: evaluation (default), the steps/s
+benchmark, model selection on the validation seeds, or training runs' learning curves."""
 
 import os
 import sys
@@ -18,6 +18,10 @@ if __name__ == "__main__":
         sys.exit(main(sys.argv[2:]))
     if sys.argv[1:2] == ["select"]:
         from eval.select import main
+
+        sys.exit(main(sys.argv[2:]))
+    if sys.argv[1:2] == ["curves"]:
+        from eval.curves import main
 
         sys.exit(main(sys.argv[2:]))
     from eval.evaluate import main

@@ -172,7 +172,8 @@ def _filmstrip_row(name: str, episodes: list, frames: int, seconds: float, span,
 def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Path | None:
     """Evaluation return and the task metric ``metric`` against environment steps, one
     line per run (``learning_curve.json`` of each run), with the analytic baseline on the
-    same evaluation episodes as a dashed line."""
+    same evaluation episodes as a dashed line. A run with an action repeat K (its
+    ``run.json``) logs agent steps: K env steps each."""
     if not curves:
         return None
     import json
@@ -182,7 +183,9 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
     baseline = None
     for name, path in curves.items():
         data = json.loads(Path(path).read_text())
-        steps = data["timesteps"]
+        meta = Path(path).parent / "run.json"
+        repeat = json.loads(meta.read_text()).get("action_repeat", 1) if meta.is_file() else 1
+        steps = [repeat * t for t in data["timesteps"]]
         ax_ret.plot(steps, data["return"], ".-", label=name)
         ax_met.plot(steps, [m[metric] for m in data["metrics"]], ".-", label=name)
         baseline = data.get("baseline") or baseline
