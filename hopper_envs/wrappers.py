@@ -1,4 +1,4 @@
-"""Wrappers: residual learning on top of an analytic controller."""
+"""Wrappers: residual learning on top of an analytic controller, and action repeats."""
 
 from __future__ import annotations
 
