@@ -47,6 +47,7 @@ against SB3's PPO on the native vector env, in the same run (needs the ``rllib``
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 import time
@@ -212,7 +213,6 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from hopper_envs.wrappers import ActionRepeat
     from train import policies
     from train.train import _NON_ALGO_KEYS, _expression, load_hyperparams
     from train.vec_env import make_venv
@@ -227,10 +227,7 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
     scale = float(config.get("residual_scale", 0.0))
     repeat = int(config.get("action_repeat", 1))
 
-    def env_fn():
-        env = policies.make_env(env_id, env_kwargs, residual, scale)
-        return ActionRepeat(env, repeat) if repeat > 1 else env
-
+    env_fn = functools.partial(policies.make_env, env_id, env_kwargs, residual, scale, repeat)
     venv = make_venv(vec, env_id, config["n_envs"], 0, env_fn, env_kwargs, residual, scale,
                      repeat)
     if config.get("normalize"):
@@ -247,28 +244,34 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
     return seconds
 
 
+def shipped_residual_runs(env_id: str, algo: str | None = None) -> list:
+    """The run folders of the env's shipped residuals (of ``algo``, when given), one per
+    shipped policy: its first training seed's."""
+    from train.policies import run_folders, shipped_runs
+
+    runs = []
+    for run in (r for f in shipped_runs(env_id) for r in run_folders(f)[:1]):
+        meta = json.loads((run / "run.json").read_text())
+        if meta["residual"] and algo in (None, meta.get("algo")):
+            runs.append(run)
+    return runs
+
+
 def shipped_residual_config(env_id: str) -> dict | None:
     """The ``config.yml`` of the env's shipped PPO residual (its first training seed), or
     None where none is shipped."""
     import yaml
 
-    from train.policies import run_folders, shipped_runs
-
-    for folder in shipped_runs(env_id):
-        for run in run_folders(folder)[:1]:
-            meta = json.loads((run / "run.json").read_text())
-            if meta["residual"] and meta.get("algo") == "ppo":
-                return yaml.safe_load((run / "config.yml").read_text())
-    return None
+    runs = shipped_residual_runs(env_id, "ppo")
+    return yaml.safe_load((runs[0] / "config.yml").read_text()) if runs else None
 
 
 def time_residual_vector(env_id: str, steps: int, n: int = 64) -> float:
     """Seconds per env step of the residual vector env at ``n`` sub-envs with batched
     inference (a shipped residual policy, else a fresh PPO policy)."""
-    from train.policies import LearnedPolicy, make_vector_env, shipped_runs, run_folders
+    from train.policies import LearnedPolicy, make_vector_env
 
-    runs = [r for f in shipped_runs(env_id) for r in run_folders(f)[:1]
-            if json.loads((r / "run.json").read_text())["residual"]]
+    runs = shipped_residual_runs(env_id)
     if runs:
         policy = LearnedPolicy(env_id, runs[0])
         venv = policy.make_vector_env(n)

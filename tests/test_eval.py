@@ -188,7 +188,7 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
     results = json.loads(out.read_text())
     vector = results["vector"]["hopper_envs/VerticalHop-v0"]
     for key in ("native 64", "batch 64", "async 16", "residual 64", "ppo dummy",
-                "ppo native", "ppo native 64"):
+                "ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
         assert vector[key] > 0, key
     timed = results["eval_seconds"]["hopper_envs/VerticalHop-v0"]
     assert set(timed) == {"baseline", "ppo_clone", "ppo_residual", "ppo_scratch"}

@@ -23,7 +23,7 @@ import numpy as np
 import hopper_envs  # noqa: F401  (registers the environments)
 from baselines.batch import baseline_on_arrays, batch_baselines
 from baselines.residual import BaselineResidual
-from hopper_envs.wrappers import HeldActions
+from hopper_envs.wrappers import ActionRepeat, HeldActions
 from hopper_envs.tasks import load_reference, task
 from train.runs import run_folder_of
 
@@ -53,10 +53,13 @@ def make_vector_env(env_id: str, num_envs: int, env_kwargs: dict | None = None,
 
 
 def make_env(env_id: str, env_kwargs: dict | None = None, residual: bool = False,
-             residual_scale: float = 0.0, **make_kwargs) -> gym.Env:
-    """``gym.make`` the env, wrapped in the residual on its baseline when ``residual``."""
+             residual_scale: float = 0.0, action_repeat: int = 1, **make_kwargs) -> gym.Env:
+    """``gym.make`` the env, wrapped in the residual on its baseline when ``residual``, and
+    in ``ActionRepeat`` for ``action_repeat > 1`` (the env a run trains on; evaluation
+    holds the actions itself, ``HeldActions``)."""
     env = gym.make(env_id, **(env_kwargs or {}), **make_kwargs)
-    return BaselineResidual(env, residual_scale) if residual else env
+    env = BaselineResidual(env, residual_scale) if residual else env
+    return ActionRepeat(env, action_repeat) if action_repeat > 1 else env
 
 
 @dataclass

@@ -18,6 +18,7 @@ learning curve, TensorBoard logs with every ``reward_*`` term, and the final mod
 from __future__ import annotations
 
 import argparse
+import functools
 import inspect
 import json
 import shlex
@@ -38,7 +39,6 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from hopper_envs.protocol import check_seeds, first_seed
 from hopper_envs.rollout import command_grid, run_seeded, summarize
-from hopper_envs.wrappers import ActionRepeat
 from train.imitate import ImitationSettings, actor_parameters, clone
 from train.vec_env import VEC_KINDS, ActionCost, default_vec, has_native, make_venv
 from train import policies, runs, zoo
@@ -395,10 +395,8 @@ def main(argv=None) -> Path:
     scale = config["residual_scale"] if args.residual else 0.0
 
     repeat = int(config.get("action_repeat", 1))
-
-    def env_fn():
-        env = policies.make_env(args.env, env_kwargs, args.residual, scale)
-        return ActionRepeat(env, repeat) if repeat > 1 else env
+    env_fn = functools.partial(policies.make_env, args.env, env_kwargs, args.residual, scale,
+                               repeat)
 
     normalize = _expression(config.get("normalize", "dict()")) if config.get("normalize") \
         else None
