@@ -21,9 +21,11 @@ from rl_zoo3.exp_manager import ExperimentManager  # noqa: E402
 from rl_zoo3.utils import (  # noqa: E402
     ALGOS, create_test_env, get_saved_hyperparams, get_wrapper_class)
 
+from hopper_envs.wrappers import ActionRepeat  # noqa: E402
 from train import zoo  # noqa: E402
-from train.train import load_hyperparams  # noqa: E402
-from train.zoo import RESIDUAL_WRAPPER  # noqa: E402
+from train.train import CriticWarmup, ZeroResidualInit, load_hyperparams  # noqa: E402
+from train.zoo import (ACTION_REPEAT_WRAPPER, RESIDUAL_WRAPPER, TRAINING_KEYS,  # noqa: E402
+                       WARMUP_CALLBACK, ZERO_INIT_CALLBACK)
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = {"scratch": "train/hyperparams/{algo}.yml",
@@ -73,11 +75,18 @@ def test_zoo_passes_the_algorithm_only_its_arguments(env_id, algo, variant, tmp_
     assert (env_wrapper is not None) == (variant == "residual")
 
     if variant == "residual":
-        # the scale zoo applies is the one python -m train records, both from the yml
+        # the scale zoo applies is the one python -m train records, both from the yml, and
+        # the recipe's own keys reach zoo as its wrappers and callbacks
         config = load_hyperparams(algo, env_id, residual=True)
-        assert block["env_wrapper"] == [{RESIDUAL_WRAPPER: {"scale": config["residual_scale"]}}]
-        assert {k: v for k, v in block.items() if k != "env_wrapper"} == \
-            {k: v for k, v in config.items() if k != "residual_scale"}
+        scale, repeat = config["residual_scale"], config.get("action_repeat", 1)
+        assert block["env_wrapper"] == [{RESIDUAL_WRAPPER: {"scale": scale}}] + (
+            [{ACTION_REPEAT_WRAPPER: {"repeat": repeat}}] if repeat > 1 else [])
+        callbacks = ([ZERO_INIT_CALLBACK] if config.get("residual_zero_init") else []) + (
+            [{WARMUP_CALLBACK: {"steps": config["residual_warmup_steps"], "scale": scale}}]
+            if config.get("residual_warmup_steps") else [])
+        assert block.get("callback", []) == callbacks
+        assert {k: v for k, v in block.items() if k not in ("env_wrapper", "callback")} == \
+            {k: v for k, v in config.items() if k not in ("residual_scale", *TRAINING_KEYS)}
     else:
         assert block == load_hyperparams(algo, env_id)
 
@@ -89,8 +98,12 @@ def test_zoo_residual_wrapper_steps_and_is_the_baseline_at_scale_zero(env_id, al
                                                                      capsys):
     _, block = _zoo(algo, env_id, "residual", tmp_path, capsys)
     env = _wrapped(block, env_id)
+    config = load_hyperparams(algo, env_id, residual=True)
+    if config.get("action_repeat", 1) > 1:  # (outside the residual, as python -m train has it)
+        assert isinstance(env, ActionRepeat) and env.repeat == config["action_repeat"]
+        env = env.env
     assert isinstance(env, BaselineResidual)
-    assert env.scale == load_hyperparams(algo, env_id, residual=True)["residual_scale"] > 0
+    assert env.scale == config["residual_scale"] > 0
     rng = np.random.default_rng(0)
     obs, _ = env.reset(seed=0)
     for _ in range(STEPS):
@@ -139,6 +152,63 @@ def test_residual_table_gives_every_env_a_scale_and_its_overrides(monkeypatch):
         load_hyperparams("ppo", ENV, residual=True)
 
 
+def test_residual_table_holds_every_shipped_residuals_recipe():
+    """``python -m train --residual`` (and zoo's residual config) trains the shipped
+    residual's recipe: each shipped seed's ``config.yml`` is the table's config."""
+    import yaml
+
+    configs = sorted(ROOT.glob("eval/policies/*/*_residual/seed_*/config.yml"))
+    assert configs
+    for path in configs:
+        env, algo = path.parts[-4], path.parts[-3].split("_")[0]
+        assert yaml.safe_load(path.read_text()) == \
+            load_hyperparams(algo, f"hopper_envs/{env}", residual=True), path
+
+
+def test_recipe_keys_reach_zoo_as_its_wrappers_and_callbacks(monkeypatch):
+    recipe = {"scale": 0.2, "gamma": 0.9, "action_repeat": 10, "residual_zero_init": True,
+              "residual_warmup_steps": 64}
+    table = {ENV: {"gamma": 0.99, "n_steps": 8, "env_wrapper": "gymnasium.wrappers.ClipAction",
+                   "callback": "rl_zoo3.callbacks.RawStatisticsCallback"},
+             "residual": {ENV: recipe}}
+    monkeypatch.setattr(zoo, "read_table", lambda algo: table)
+    block = zoo.zoo_hyperparams("ppo")[ENV]
+    assert block == {
+        "gamma": 0.9, "n_steps": 8,
+        "env_wrapper": [{RESIDUAL_WRAPPER: {"scale": 0.2}},
+                        {ACTION_REPEAT_WRAPPER: {"repeat": 10}},
+                        "gymnasium.wrappers.ClipAction"],
+        "callback": ["rl_zoo3.callbacks.RawStatisticsCallback", ZERO_INIT_CALLBACK,
+                     {WARMUP_CALLBACK: {"steps": 64, "scale": 0.2}}]}
+    # a repeat of 1 and no zero-init or warm-up: the residual wrapper alone, no callback
+    table["residual"][ENV] = {"scale": 0.2, "action_repeat": 1, "residual_zero_init": False,
+                              "residual_warmup_steps": 0}
+    del table[ENV]["callback"], table[ENV]["env_wrapper"]
+    assert zoo.zoo_hyperparams("ppo")[ENV] == {
+        "gamma": 0.99, "n_steps": 8, "env_wrapper": [{RESIDUAL_WRAPPER: {"scale": 0.2}}]}
+
+
+def test_zoo_callbacks_zero_the_residual_and_warm_the_critic_up():
+    """The callbacks zoo builds from a recipe (rl_zoo3's own ``get_callback_list``) start
+    the residual at 0 and hold it there, with the env at scale 0, through the warm-up."""
+    from rl_zoo3.utils import get_callback_list
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    callbacks = get_callback_list({"callback": [
+        ZERO_INIT_CALLBACK, {WARMUP_CALLBACK: {"steps": 10_000, "scale": 0.3}}]})
+    assert [type(c) for c in callbacks] == [ZeroResidualInit, CriticWarmup]
+    venv = DummyVecEnv([lambda: BaselineResidual(gym.make(ENV), scale=0.3)])
+    model = PPO("MlpPolicy", venv, n_steps=64, batch_size=32, n_epochs=2, seed=0,
+                device="cpu")
+    assert model.policy.action_net.weight.abs().sum() > 0
+    model.learn(128, callback=callbacks)
+    assert model.policy.action_net.weight.abs().sum() == 0  # zeroed, then held
+    assert model.policy.action_net.bias.abs().sum() == 0
+    assert venv.get_attr("scale") == [0.0]  # the baseline alone while the critic warms up
+    venv.close()
+
+
 def test_baseline_residual_refuses_an_env_it_has_no_baseline_for():
     with pytest.raises(ValueError, match="env=.*no spec id"):
         BaselineResidual(VerticalHopEnv(), scale=0.3)
@@ -148,27 +218,32 @@ def test_baseline_residual_refuses_an_env_it_has_no_baseline_for():
         BaselineResidual(gym.make(ENV), scale=-0.1)
 
 
-@pytest.mark.parametrize("algo, variant, steps", [("ppo", "residual", 2048),
-                                                  ("sac", "scratch", 1500)])
-def test_zoo_trains_saves_and_loads(tmp_path, algo, variant, steps):
+@pytest.mark.parametrize("algo, variant, steps, env_id", [
+    ("ppo", "residual", 2048, ENV), ("sac", "scratch", 1500, ENV),
+    # the shipped recipe: 50 Hz, zero-init and warm-up (one rollout of 4 x 512 agent steps)
+    ("ppo", "residual", 2048, "hopper_envs/ForwardHop-v0")])
+def test_zoo_trains_saves_and_loads(tmp_path, algo, variant, steps, env_id):
     """``python -m rl_zoo3.train`` as the README runs it (SAC: past learning_starts)."""
     config = CONFIG[variant].format(algo=algo)
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", ENV,
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", env_id,
            "--gym-packages", "hopper_envs", "-conf", config, "-n", str(steps),
            "-f", str(tmp_path), "--eval-freq", "-1", "--seed", "0", "--device", "cpu",
            "--num-threads", "1"]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert done.returncode == 0, done.stderr[-3000:]
-    run = tmp_path / algo / "hopper_envs-VerticalHop-v0_1"
+    name = env_id.replace("/", "-")
+    run = tmp_path / algo / f"{name}_1"
     assert f"Saving to {run}" in done.stdout
 
     # load as rl_zoo3.enjoy does: the saved config rebuilds the (wrapped, normalised) env
-    model = ALGOS[algo].load(run / "hopper_envs-VerticalHop-v0.zip", device="cpu")
+    model = ALGOS[algo].load(run / f"{name}.zip", device="cpu")
     assert model.num_timesteps >= steps
-    hyperparams, stats_path = get_saved_hyperparams(str(run / "hopper_envs-VerticalHop-v0"),
-                                                    test_mode=True)
+    if load_hyperparams(algo, env_id, variant == "residual").get("residual_warmup_steps"):
+        # inside the warm-up: the zero-initialised residual is held at exactly 0
+        assert not model.policy.action_net.weight.any() and not model.policy.action_net.bias.any()
+    hyperparams, stats_path = get_saved_hyperparams(str(run / name), test_mode=True)
     assert hyperparams["normalize"] and (Path(stats_path) / "vecnormalize.pkl").is_file()
-    venv = create_test_env(ENV, stats_path=stats_path, seed=0, should_render=False,
+    venv = create_test_env(env_id, stats_path=stats_path, seed=0, should_render=False,
                            hyperparams=hyperparams)
     assert venv.env_is_wrapped(BaselineResidual)[0] == (variant == "residual")
     obs = venv.reset()

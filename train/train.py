@@ -620,6 +620,20 @@ def zero_residual_output(model) -> None:
         layer.bias.zero_()
 
 
+class ZeroResidualInit(BaseCallback):
+    """``zero_residual_output`` when a fresh run starts to learn: ``--residual-zero-init``
+    as a callback, which is how rl-baselines3-zoo runs a recipe with ``residual_zero_init``
+    (``train/zoo.py``). Nothing draws from the model's random generators between its
+    construction and this, so the run is the one that zeroing after construction gives."""
+
+    def _on_training_start(self) -> None:
+        if self.model.num_timesteps == 0:
+            zero_residual_output(self.model)
+
+    def _on_step(self) -> bool:
+        return True
+
+
 class CriticWarmup(BaseCallback):
     """Critic warm-up of a PPO run: for the first ``steps`` env steps the actor's
     parameters are frozen, so the updates fit the value function (and VecNormalize its

@@ -7,6 +7,12 @@ residual scale) plus any keys that replace the block's for the residual variant.
 the yml itself for from-scratch training; for the residual variant it reads
 ``train/hyperparams/<algo>_residual.py``, whose ``hyperparams`` come from
 ``zoo_hyperparams``. No torch or stable-baselines3 imports here (zoo ``exec``s those files).
+
+A residual entry may also hold the training recipe's own keys, which ``python -m train``
+reads from its config and zoo does not know; ``zoo_hyperparams`` gives them to zoo in its
+own terms (``TRAINING_KEYS``): ``action_repeat`` as one more ``env_wrapper``
+(``hopper_envs.wrappers.ActionRepeat``, outside the residual wrapper, as ``python -m train``
+wraps it), and ``residual_zero_init`` and ``residual_warmup_steps`` as zoo ``callback``s.
 """
 
 from __future__ import annotations
@@ -20,6 +26,14 @@ HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams"
 _NOT_ENV_IDS = ("default", "residual")
 #: the wrapper that zoo's ``env_wrapper`` names for the residual variant
 RESIDUAL_WRAPPER = "baselines.residual.BaselineResidual"
+#: the wrapper that zoo's ``env_wrapper`` names for a recipe's ``action_repeat``
+ACTION_REPEAT_WRAPPER = "hopper_envs.wrappers.ActionRepeat"
+#: zoo callbacks for the recipe keys of ``python -m train``'s ``--residual-zero-init`` and
+#: ``--residual-warmup``
+ZERO_INIT_CALLBACK = "train.train.ZeroResidualInit"
+WARMUP_CALLBACK = "train.train.CriticWarmup"
+#: keys of a residual entry that zoo gets as wrappers and callbacks (``zoo_hyperparams``)
+TRAINING_KEYS = ("action_repeat", "residual_zero_init", "residual_warmup_steps")
 
 
 def read_table(algo: str) -> dict:
@@ -50,14 +64,31 @@ def zoo_hyperparams(algo: str) -> dict[str, dict]:
 
     Each block is the env's block with its residual overrides, wrapped by
     ``BaselineResidual`` at the env's residual scale. ``BaselineResidual`` is the first
-    (innermost) wrapper; wrappers that a block already names go on top of it.
+    (innermost) wrapper, then ``ActionRepeat`` for an ``action_repeat`` above 1; wrappers
+    that a block already names go on top of them. ``residual_zero_init`` and
+    ``residual_warmup_steps`` become zoo callbacks (``ZeroResidualInit``, ``CriticWarmup``
+    at the residual scale), after any that the block names.
     """
     table = read_table(algo)
     hyperparams = {}
     for env_id in env_ids(table):
         block, scale = residual_block(table, env_id)
-        others = block.get("env_wrapper") or []
-        block["env_wrapper"] = [{RESIDUAL_WRAPPER: {"scale": scale}},
-                                *(others if isinstance(others, list) else [others])]
+        wrappers = [{RESIDUAL_WRAPPER: {"scale": scale}}]
+        repeat = int(block.pop("action_repeat", 1))
+        if repeat > 1:
+            wrappers.append({ACTION_REPEAT_WRAPPER: {"repeat": repeat}})
+        callbacks = []
+        if block.pop("residual_zero_init", False):
+            callbacks.append(ZERO_INIT_CALLBACK)
+        warmup = int(block.pop("residual_warmup_steps", 0))
+        if warmup:
+            callbacks.append({WARMUP_CALLBACK: {"steps": warmup, "scale": scale}})
+        block["env_wrapper"] = wrappers + _as_list(block.get("env_wrapper"))
+        if callbacks:
+            block["callback"] = _as_list(block.get("callback")) + callbacks
         hyperparams[env_id] = block
     return hyperparams
+
+
+def _as_list(entry) -> list:
+    return [] if entry is None else entry if isinstance(entry, list) else [entry]

@@ -5,10 +5,13 @@
 #
 # `residual:` (env id -> mapping) holds the residual variant on the env's analytic baseline:
 # `scale` is the residual scale (required), and any other key replaces the env block's key
-# of that name for residual runs only (none does today: the same block trains residual and
-# from-scratch policies, with the same budget). Zoo reads only the block of the env id it
-# trains and ignores this table; `python -m train --residual` and the zoo configs
-# ppo_residual.py / sac_residual.py (built by train/zoo.py) read it.
+# of that name for residual runs only, so an entry is the recipe of the env's shipped
+# residual. Beside the block's keys it may hold python -m train's own: `action_repeat`
+# (--action-repeat; the counts are then the agent's steps), `residual_zero_init`
+# (--residual-zero-init) and `residual_warmup_steps` (--residual-warmup). Zoo reads only the
+# block of the env id it trains and ignores this table; `python -m train --residual` and
+# the zoo configs ppo_residual.py / sac_residual.py (built by train/zoo.py, which gives zoo
+# those three keys as an env_wrapper and callbacks) read it.
 default: &default
   policy: MlpPolicy
   n_envs: 4
@@ -84,9 +87,17 @@ hopper_envs/TailReorient3D-v0:
 
 residual:
   hopper_envs/VerticalHop-v0: {scale: 0.3}
-  hopper_envs/ForwardHop-v0: {scale: 0.2}
+  # 50 Hz (each action held for 10 env steps: 1M env steps), a zero residual and a critic
+  # warm-up: "Residual RL on ForwardHop: what was tried" in the README.
+  hopper_envs/ForwardHop-v0:
+    {scale: 0.2, action_repeat: 10, n_timesteps: 100000, gamma: 0.98, n_steps: 512,
+     residual_zero_init: true, residual_warmup_steps: 10000}
   hopper_envs/FrontFlip-v0: {scale: 0.1}
   hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
-  hopper_envs/BipedWalkHZDPerturbed-v0: {scale: 0.2}
+  # 16 native envs, a zero residual, a critic warm-up and a lower learning rate: "Residual
+  # RL on the perturbed biped: what was tried" in the README.
+  hopper_envs/BipedWalkHZDPerturbed-v0:
+    {scale: 0.2, n_envs: 16, n_steps: 256, n_timesteps: 1000000, learning_rate: 0.0001,
+     residual_zero_init: true, residual_warmup_steps: 50000}
   # The baseline ends about 1 degree off, the residual fine-tunes (0.05 = 0.12 rad of tail).
   hopper_envs/TailReorient3D-v0: {scale: 0.05}
