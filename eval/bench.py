@@ -214,7 +214,7 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
     from stable_baselines3.common.vec_env import VecNormalize
 
     from train import policies
-    from train.train import _NON_ALGO_KEYS, _expression, load_hyperparams
+    from train.train import _expression, algo_arguments, load_hyperparams
     from train.vec_env import make_venv
 
     torch.set_num_threads(1)
@@ -232,7 +232,7 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
                      repeat)
     if config.get("normalize"):
         venv = VecNormalize(venv, **_expression(config["normalize"]))
-    kwargs = {k: v for k, v in config.items() if k not in _NON_ALGO_KEYS}
+    kwargs = algo_arguments(config)
     model = PPO(config["policy"], venv, seed=0, device="cpu",
                 policy_kwargs=_expression(config.get("policy_kwargs", "dict()")), **kwargs)
     rollout = config["n_envs"] * config["n_steps"]  # agent steps

@@ -194,6 +194,28 @@ def test_hyperparams_overrides():
         parse_overrides(["lr=1"], block, PPO)
 
 
+def test_zoo_schedules_decay_linearly_and_a_bad_one_is_named():
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    from train.train import algo_arguments
+
+    kwargs = algo_arguments({"policy": "MlpPolicy", "n_envs": 1, "learning_rate": "lin_0.001",
+                             "clip_range": "lin_0.2", "n_steps": 64, "batch_size": 32,
+                             "n_epochs": 1})
+    assert set(kwargs) == {"learning_rate", "clip_range", "n_steps", "batch_size", "n_epochs"}
+    assert [kwargs["learning_rate"](p) for p in (1.0, 0.5, 0.0)] == [0.001, 0.0005, 0.0]
+    model = PPO("MlpPolicy", gym.make("hopper_envs/VerticalHop-v0"), seed=0, device="cpu",
+                **kwargs)
+    model.learn(128)  # two updates, at half the steps left, then none
+    assert model.policy.optimizer.param_groups[0]["lr"] == 0.0  # (a constant: 0.001)
+    assert model.clip_range(0.5) == pytest.approx(0.1)
+    assert algo_arguments({"learning_rate": 0.0003}) == {"learning_rate": 0.0003}
+    for bad in ("exp_0.001", "lin_fast", "0.001"):
+        with pytest.raises(ValueError, match=f"learning_rate='{bad}': a number, or lin_"):
+            algo_arguments({"learning_rate": bad})
+
+
 def test_training_evaluations_are_evals_episodes_of_the_model(tmp_path):
     """The learning curve scores the episodes ``python -m eval --split validation`` plays
     (here in batch: two episodes), on the model as it was: the best model, saved by the

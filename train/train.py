@@ -52,6 +52,8 @@ _NON_ALGO_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "residual_scal
                   "env_kwargs", "policy_kwargs", "residual_zero_init",
                   "residual_warmup_steps", "critic_warmup_steps", "imitate",
                   "action_repeat", "action_cost")
+#: constructor arguments that rl-zoo lets a yml give as a schedule, ``lin_<value>``
+SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
 #: seed of the evaluations during training: the first validation seed (model selection's
 #: split, hopper_envs/protocol.py); eval's test seeds start at 10000
 EVAL_SEED = first_seed("validation")
@@ -271,6 +273,28 @@ def record_wall_time(run_dir: Path, start: int, end: int, seconds: float, vec: s
     path.write_text(json.dumps(meta, indent=2) + "\n")
 
 
+def algo_arguments(config: dict) -> dict:
+    """The algorithm's constructor arguments in ``config`` (a run's ``config.yml``), with
+    rl-zoo's schedules: ``lin_<value>`` for a key of ``SCHEDULE_KEYS`` decays linearly from
+    ``value`` at the start to 0 at the end of the run's steps, as zoo reads it
+    (SB3's ``LinearSchedule``). ``ValueError`` names a key whose string is not one."""
+    from stable_baselines3.common.utils import LinearSchedule
+
+    kwargs = {k: v for k, v in config.items() if k not in _NON_ALGO_KEYS}
+    for key in SCHEDULE_KEYS:
+        value = kwargs.get(key)
+        if isinstance(value, str):
+            kind, _, start = value.partition("_")
+            try:
+                if kind != "lin":
+                    raise ValueError
+                kwargs[key] = LinearSchedule(float(start), 0.0, 1.0)
+            except ValueError:
+                raise ValueError(f"{key}={value!r}: a number, or lin_<value> for a linear "
+                                 "decay to 0") from None
+    return kwargs
+
+
 def _expression(text) -> dict:
     """Evaluate an rl-zoo ``dict(...)`` expression (no builtins)."""
     if isinstance(text, dict):
@@ -423,7 +447,10 @@ def main(argv=None) -> Path:
     else:
         if normalize is not None:
             venv = VecNormalize(venv, **normalize)
-        algo_kwargs = {k: v for k, v in config.items() if k not in _NON_ALGO_KEYS}
+        try:
+            algo_kwargs = algo_arguments(config)
+        except ValueError as error:
+            raise SystemExit(f"python -m train: error: {error}") from None
         model = algo_cls(config["policy"], venv, seed=args.seed, device="cpu",
                          verbose=args.verbose, tensorboard_log=str(run_dir / "tb"),
                          policy_kwargs=_expression(config.get("policy_kwargs", "dict()")),
