@@ -180,22 +180,26 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
 
     plt = _pyplot()
     fig, (ax_ret, ax_met) = plt.subplots(1, 2, figsize=(11, 4))
-    baseline = None
+    baseline, values = None, []
     for name, path in curves.items():
         data = json.loads(Path(path).read_text())
         meta = Path(path).parent / "run.json"
         repeat = json.loads(meta.read_text()).get("action_repeat", 1) if meta.is_file() else 1
         steps = [repeat * t for t in data["timesteps"]]
         ax_ret.plot(steps, data["return"], ".-", label=name)
-        ax_met.plot(steps, [m[metric] for m in data["metrics"]], ".-", label=name)
+        values += [m[metric] for m in data["metrics"]]
+        ax_met.plot(steps, values[-len(steps):], ".-", label=name)
         baseline = data.get("baseline") or baseline
     if baseline is not None:
         ax_ret.axhline(baseline["return"], color="k", ls="--", lw=1, label="baseline")
-        ax_met.axhline(baseline[metric], color="k", ls="--", lw=1, label="baseline")
+        if metric in baseline:  # (the baseline reference has the episode metrics, no rate)
+            ax_met.axhline(baseline[metric], color="k", ls="--", lw=1, label="baseline")
+    # an error spanning decades on a log axis; a rate (or anything with zeros) on a linear one
+    wide = values and min(values) > 0 and max(values) > 10 * min(values)
     ax_ret.set(xlabel="environment steps", ylabel="evaluation return",
                title="learning curves: return")
     ax_met.set(xlabel="environment steps", ylabel=metric, title=f"learning curves: {metric}",
-               yscale="log")
+               yscale="log" if wide else "linear")
     ax_ret.legend()
     ax_met.legend()
     out_path.parent.mkdir(parents=True, exist_ok=True)
