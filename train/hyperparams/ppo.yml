@@ -86,13 +86,19 @@ hopper_envs/TailReorient3D-v0:
   policy_kwargs: "dict(log_std_init=-2.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
 residual:
-  hopper_envs/VerticalHop-v0: {scale: 0.3}
+  # 64 native envs x 64 steps (the block's 4096 per update) in minibatches of 1024: a
+  # quarter of the block's gradient steps per sample, so 2M steps take as many gradient
+  # steps as the block's 500k ("Many envs" in the README's "Vector environments").
+  hopper_envs/VerticalHop-v0:
+    {scale: 0.3, n_envs: 64, n_steps: 64, batch_size: 1024, n_timesteps: 2000000}
   # 50 Hz (each action held for 10 env steps: 1M env steps), a zero residual and a critic
   # warm-up: "Residual RL on ForwardHop: what was tried" in the README.
   hopper_envs/ForwardHop-v0:
     {scale: 0.2, action_repeat: 10, n_timesteps: 100000, gamma: 0.98, n_steps: 512,
      residual_zero_init: true, residual_warmup_steps: 10000}
-  hopper_envs/FrontFlip-v0: {scale: 0.1}
+  # 64 native envs x 256 steps (the block's 16384 per update): "Many envs" in the README's
+  # "Vector environments".
+  hopper_envs/FrontFlip-v0: {scale: 0.1, n_envs: 64, n_steps: 256}
   hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
   # 16 native envs, a zero residual, a critic warm-up and a lower learning rate: "Residual
   # RL on the perturbed biped: what was tried" in the README.

@@ -1,8 +1,8 @@
 policy: MlpPolicy
-n_envs: 4
+n_envs: 64
 n_timesteps: 1000000
 normalize: dict(norm_obs=True, norm_reward=True)
-n_steps: 4096
+n_steps: 256
 batch_size: 512
 n_epochs: 5
 gamma: 0.998
@@ -13,5 +13,5 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 policy_kwargs: dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))
-residual_scale: 0.1
 env_kwargs: {}
+residual_scale: 0.1

@@ -1,8 +1,8 @@
 policy: MlpPolicy
-n_envs: 4
+n_envs: 64
 n_timesteps: 1000000
 normalize: dict(norm_obs=True, norm_reward=True)
-n_steps: 4096
+n_steps: 256
 batch_size: 512
 n_epochs: 5
 gamma: 0.998

@@ -1,9 +1,9 @@
 policy: MlpPolicy
-n_envs: 4
-n_timesteps: 500000
+n_envs: 64
+n_timesteps: 2000000
 normalize: dict(norm_obs=True, norm_reward=True)
-n_steps: 1024
-batch_size: 256
+n_steps: 64
+batch_size: 1024
 n_epochs: 10
 gamma: 0.99
 gae_lambda: 0.95
@@ -13,5 +13,5 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 policy_kwargs: dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))
-residual_scale: 0.3
 env_kwargs: {}
+residual_scale: 0.3

@@ -1,9 +1,9 @@
 policy: MlpPolicy
-n_envs: 4
-n_timesteps: 500000
+n_envs: 64
+n_timesteps: 2000000
 normalize: dict(norm_obs=True, norm_reward=True)
-n_steps: 1024
-batch_size: 256
+n_steps: 64
+batch_size: 1024
 n_epochs: 10
 gamma: 0.99
 gae_lambda: 0.95
