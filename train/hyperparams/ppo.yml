@@ -66,7 +66,8 @@ hopper_envs/BipedWalkHZD-v0:
   policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
 # Trained under pushes and dynamics randomisation (the env's defaults); the shipped
-# residual and from-scratch policies use this block (600k steps: about 12 min each here).
+# from-scratch policies use this block (600k steps: about 12 min each here), the residual
+# its entry in the residual: table.
 hopper_envs/BipedWalkHZDPerturbed-v0:
   <<: *default
   n_timesteps: 600000
