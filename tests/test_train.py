@@ -194,7 +194,7 @@ def test_hyperparams_overrides():
         parse_overrides(["lr=1"], block, PPO)
 
 
-def test_zoo_schedules_decay_linearly_and_a_bad_one_is_named():
+def test_zoo_schedules_decay_linearly_and_a_bad_one_is_named(tmp_path):
     import gymnasium as gym
     from stable_baselines3 import PPO
 
@@ -214,6 +214,14 @@ def test_zoo_schedules_decay_linearly_and_a_bad_one_is_named():
     for bad in ("exp_0.001", "lin_fast", "0.001"):
         with pytest.raises(ValueError, match=f"learning_rate='{bad}': a number, or lin_"):
             algo_arguments({"learning_rate": bad})
+    # from the command line: refused before the run folder exists
+    cmd = [sys.executable, "-m", "train", "--env", ENV, "--algo", "ppo", "--log-dir",
+           str(tmp_path), "--run-name", "bad", "--hyperparams", "learning_rate=exp_1"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert done.returncode != 0
+    assert "learning_rate='exp_1': a number, or lin_<value>" in done.stderr
+    assert not (tmp_path / "bad").exists()
 
 
 def test_training_evaluations_are_evals_episodes_of_the_model(tmp_path):

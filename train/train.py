@@ -408,6 +408,10 @@ def main(argv=None) -> Path:
                 config["imitate"] = asdict(ImitationSettings.from_config(config["imitate"]))
             except (TypeError, ValueError) as error:
                 raise SystemExit(f"python -m train: error: --hyperparams: {error}") from None
+        try:  # (read before the run folder exists: a bad schedule writes nothing)
+            algo_kwargs = algo_arguments(config)
+        except ValueError as error:
+            raise SystemExit(f"python -m train: error: {error}") from None
         try:
             check_seeds("train", args.seed, config["n_envs"], "--seed")
         except ValueError as error:
@@ -447,10 +451,6 @@ def main(argv=None) -> Path:
     else:
         if normalize is not None:
             venv = VecNormalize(venv, **normalize)
-        try:
-            algo_kwargs = algo_arguments(config)
-        except ValueError as error:
-            raise SystemExit(f"python -m train: error: {error}") from None
         model = algo_cls(config["policy"], venv, seed=args.seed, device="cpu",
                          verbose=args.verbose, tensorboard_log=str(run_dir / "tb"),
                          policy_kwargs=_expression(config.get("policy_kwargs", "dict()")),
