@@ -187,8 +187,9 @@ def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Pat
         repeat = json.loads(meta.read_text()).get("action_repeat", 1) if meta.is_file() else 1
         steps = [repeat * t for t in data["timesteps"]]
         ax_ret.plot(steps, data["return"], ".-", label=name)
-        values += [m[metric] for m in data["metrics"]]
-        ax_met.plot(steps, values[-len(steps):], ".-", label=name)
+        run_values = [m[metric] for m in data["metrics"]]
+        ax_met.plot(steps, run_values, ".-", label=name)
+        values += run_values
         baseline = data.get("baseline") or baseline
     if baseline is not None:
         ax_ret.axhline(baseline["return"], color="k", ls="--", lw=1, label="baseline")
