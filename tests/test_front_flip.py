@@ -203,3 +203,37 @@ def test_forward_hop_keeps_its_10_nm_hip_limit_and_rejects_more_than_the_motor()
     assert gym.make(ENV).unwrapped.physics.actuator_limit("hip") == 20.0
     with pytest.raises(ValueError, match="hip_torque_limit"):
         gym.make("hopper_envs/ForwardHop-v0", hip_torque_limit=25.0)
+
+
+def test_fall_penalty_is_paid_once_on_the_fall_and_in_the_vector_env():
+    kwargs = {"fall_penalty": 30.0}
+    env = gym.make(ENV, **kwargs)
+    venv = gym.make_vec(ENV, num_envs=2, **kwargs)
+    env.reset(seed=3)
+    venv.reset(seed=3)
+    action = np.array([1.0, 0.0, 0.0], dtype=np.float32)  # full hip torque: falls
+    for _ in range(2000):
+        _, reward, terminated, truncated, info = env.step(action)
+        _, vreward, _, _, vinfo = venv.step(np.stack([action] * 2))
+        assert vreward[0] == reward and vinfo["reward_fall"][0] == info["reward_fall"]
+        if terminated or truncated:
+            break
+        assert info["reward_fall"] == 0.0
+    assert terminated and info["fallen"] and info["reward_fall"] == -30.0
+    assert reward == sum(v for k, v in info.items() if k.startswith("reward_"))
+    with pytest.raises(ValueError, match="fall_penalty"):
+        gym.make(ENV, fall_penalty=-1.0)
+
+
+def test_the_default_fall_penalty_leaves_the_rewards_as_they_were():
+    # reward_fall is 0 at the default: the reward is the sum of the other terms, bit for bit
+    env = gym.make(ENV)
+    env.reset(seed=1)
+    action = np.array([1.0, 0.0, 0.0], dtype=np.float32)
+    for _ in range(2000):
+        _, reward, terminated, truncated, info = env.step(action)
+        others = [v for k, v in info.items() if k.startswith("reward_") and k != "reward_fall"]
+        assert info["reward_fall"] == 0.0 and reward == sum(others)
+        if terminated or truncated:
+            break
+    assert terminated and info["fallen"]

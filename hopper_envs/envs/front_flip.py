@@ -95,6 +95,11 @@ class FrontFlipEnv(TailedHopperEnv):
       landing.
     - ``reward_alive``: ``healthy_reward`` per step, 0 on the step that ends the episode.
     - ``reward_ctrl``: ``-ctrl_cost_weight * sum(action^2)`` on the clipped action.
+    - ``reward_fall``: ``-fall_penalty`` on the step the robot falls (``is_fallen``), else
+      0 (and always 0 at the default ``fall_penalty = 0``). The episode goes on after the
+      flip's success, where the default rewards pay only the alive bonus, 0.005 per step:
+      the penalty makes a fall in the hops after a flip cost what the ``falls`` metric
+      counts it.
 
     ## Starting State
 
@@ -140,6 +145,7 @@ class FrontFlipEnv(TailedHopperEnv):
     | ``hop_weight``       | float | 5.0                           | reward per hop after the landing (three paid) |
     | ``healthy_reward``   | float | 0.005                         | per-step alive reward |
     | ``ctrl_cost_weight`` | float | 0.002                         | weight of the control cost |
+    | ``fall_penalty``     | float | 0.0                           | reward lost on the step of a fall |
     | ``fall_pitch``       | float | 0.8                           | upright error beyond which a stance is a fall, rad |
     | ``fall_height``      | float | 0.12                          | torso drop below touchdown height that counts as a fall, m |
     | ``reset_noise_scale``| float | 0.01                          | half-width of the reset noise |
@@ -147,13 +153,14 @@ class FrontFlipEnv(TailedHopperEnv):
 
     ## Version History
 
-    - v0: initial version (hopper_envs 0.1.0).
+    - v0: initial version (hopper_envs 0.1.0). ``fall_penalty`` and ``reward_fall`` added
+      later in v0, default 0: the rewards are those of before, bit for bit.
     """
 
     locked_joints = ()
     start_keyframe = "hop"
     command_name = None
-    reward_term_names = ("rotation", "landing", "hops", "alive", "ctrl")
+    reward_term_names = ("rotation", "landing", "hops", "alive", "ctrl", "fall")
     observation_layout = _OBSERVATION
 
     def __init__(
@@ -166,6 +173,7 @@ class FrontFlipEnv(TailedHopperEnv):
         hop_weight: float = 5.0,
         healthy_reward: float = 0.005,
         ctrl_cost_weight: float = 0.002,
+        fall_penalty: float = 0.0,
         fall_pitch: float = 0.8,
         fall_height: float = 0.12,
         reset_noise_scale: float = 0.01,
@@ -177,13 +185,13 @@ class FrontFlipEnv(TailedHopperEnv):
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         for name in ("rotation_weight", "landing_weight", "hop_weight", "healthy_reward",
-                     "ctrl_cost_weight", "fall_height"):
+                     "ctrl_cost_weight", "fall_penalty", "fall_height"):
             check_nonnegative(name, locals()[name])
         for name in ("landing_tolerance", "fall_pitch"):
             check_positive(name, locals()[name])
         self._weights = {"rotation": float(rotation_weight), "landing": float(landing_weight),
                          "hops": float(hop_weight), "alive": float(healthy_reward),
-                         "ctrl": float(ctrl_cost_weight)}
+                         "ctrl": float(ctrl_cost_weight), "fall": float(fall_penalty)}
         self._landing_tolerance = float(landing_tolerance)
         self._fall_pitch, self._fall_height = float(fall_pitch), float(fall_height)
         super().__init__(
@@ -282,6 +290,7 @@ class FrontFlipEnv(TailedHopperEnv):
             "hops": w["hops"] * hop,
             "alive": w["alive"] * rewards.reward_alive(healthy),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
+            "fall": -w["fall"] * (self._fallen * 1.0),
         }
 
     def _is_terminated(self) -> bool:
