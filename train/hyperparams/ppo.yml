@@ -99,7 +99,11 @@ residual:
      residual_zero_init: true, residual_warmup_steps: 10000}
   # 64 native envs x 256 steps (the block's 16384 per update): "Many envs" in the README's
   # "Vector environments".
-  hopper_envs/FrontFlip-v0: {scale: 0.1, n_envs: 64, n_steps: 256}
+  # A fall costs 50 (fall_penalty, the env's reward_fall): the default rewards pay only the
+  # alive bonus after the flip's success, and residuals trained without it fell in the hops
+  # after a flip more often than the baseline (README: "Residual RL on FrontFlip").
+  hopper_envs/FrontFlip-v0: {scale: 0.1, n_envs: 64, n_steps: 256,
+                             env_kwargs: {fall_penalty: 50.0}}
   hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
   # 16 native envs, a zero residual, a critic warm-up and a lower learning rate: "Residual
   # RL on the perturbed biped: what was tried" in the README.

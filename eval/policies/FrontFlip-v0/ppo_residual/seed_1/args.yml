@@ -8,7 +8,7 @@ n_steps: 256
 batch_size: null
 resume: null
 log_dir: runs
-run_name: FF_res_n64__1
+run_name: FF_res_fall50__1
 checkpoint_freq: 100000
 eval_freq: 50000
 eval_episodes: 8
@@ -22,7 +22,8 @@ residual_warmup: null
 imitate: false
 critic_warmup: null
 action_repeat: null
-hyperparams: null
+hyperparams:
+- 'env_kwargs={fall_penalty: 50.0}'
 engine: sb3
 num_env_runners: null
 num_envs_per_runner: null

@@ -13,5 +13,6 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 policy_kwargs: dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))
-env_kwargs: {}
+env_kwargs:
+  fall_penalty: 50.0
 residual_scale: 0.1
