@@ -101,7 +101,8 @@ residual:
   # "Vector environments".
   # A fall costs 50 (fall_penalty, the env's reward_fall): the default rewards pay only the
   # alive bonus after the flip's success, and residuals trained without it fell in the hops
-  # after a flip more often than the baseline (README: "Residual RL on FrontFlip").
+  # after a flip more often than the baseline (README: "A fall penalty for the hops after the
+  # flip").
   hopper_envs/FrontFlip-v0: {scale: 0.1, n_envs: 64, n_steps: 256,
                              env_kwargs: {fall_penalty: 50.0}}
   hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
