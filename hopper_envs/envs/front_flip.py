@@ -145,7 +145,7 @@ class FrontFlipEnv(TailedHopperEnv):
     | ``hop_weight``       | float | 5.0                           | reward per hop after the landing (three paid) |
     | ``healthy_reward``   | float | 0.005                         | per-step alive reward |
     | ``ctrl_cost_weight`` | float | 0.002                         | weight of the control cost |
-    | ``fall_penalty``     | float | 0.0                           | reward lost on the step of a fall |
+    | ``fall_penalty``     | float | 0.0                           | reward lost on a fall's step |
     | ``fall_pitch``       | float | 0.8                           | upright error beyond which a stance is a fall, rad |
     | ``fall_height``      | float | 0.12                          | torso drop below touchdown height that counts as a fall, m |
     | ``reset_noise_scale``| float | 0.01                          | half-width of the reset noise |
