@@ -167,6 +167,17 @@ def test_constructor_and_reset_arguments_are_checked():
     venv.close()
 
 
+def test_a_vector_env_whose_constructor_raised_closes_quietly():
+    # Gymnasium's VectorEnv.__del__ closes even an env whose __init__ raised (a bad
+    # argument): its close must not fail on the sub-envs it never built
+    cls = type(gym.make_vec(NATIVE[0], num_envs=1).unwrapped)
+    with pytest.raises(ValueError, match="num_envs"):
+        cls(num_envs=0)
+    half_built = cls.__new__(cls)
+    half_built.close()
+    assert half_built.closed
+
+
 @pytest.mark.parametrize("looped", [False, True])
 def test_a_diverged_sub_env_reports_physics_error_and_ends_alone(looped):
     venv = gym.make_vec(NATIVE[0], num_envs=3, looped=looped)

@@ -359,7 +359,9 @@ class BatchedVectorEnv(VectorEnv):
         return info
 
     def close_extras(self, **kwargs) -> None:
-        for env in self.envs:
+        # a constructor that raised (a bad argument) left no sub-envs, and Gymnasium's
+        # __del__ still closes the env
+        for env in getattr(self, "envs", ()):
             env.close()
 
 
