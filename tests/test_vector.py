@@ -170,10 +170,11 @@ def test_constructor_and_reset_arguments_are_checked():
 def test_a_vector_env_whose_constructor_raised_closes_quietly():
     # Gymnasium's VectorEnv.__del__ closes even an env whose __init__ raised (a bad
     # argument): its close must not fail on the sub-envs it never built
-    cls = type(gym.make_vec(NATIVE[0], num_envs=1).unwrapped)
+    from hopper_envs.envs.vertical_hop import VerticalHopVectorEnv
+
     with pytest.raises(ValueError, match="num_envs"):
-        cls(num_envs=0)
-    half_built = cls.__new__(cls)
+        VerticalHopVectorEnv(num_envs=0)
+    half_built = VerticalHopVectorEnv.__new__(VerticalHopVectorEnv)
     half_built.close()
     assert half_built.closed
 
