@@ -282,6 +282,20 @@ class HopperEnvBase(MujocoEnv):
 
     # -- reset ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        self._reset_state(seed, options)
+        self._obs = self._get_obs()
+        info = self._task_info()
+        info.update((key, 0.0) for key in self._reward_keys)
+        info["physics_error"] = None
+        if self.render_mode == "human":
+            self.render()
+        return self._obs, info
+
+    def _reset_state(self, seed: int | None, options: dict | None) -> None:
+        """Everything of ``reset`` but its observation and info: the generator, the
+        keyframe, the command, the randomised model, the noise and the task state. (A
+        native vector env resets its sub-envs' simulations with it, and reads their
+        observations and infos from its batch.)"""
         command = self._command_from_options(options)  # validated before touching state
         super(MujocoEnv, self).reset(seed=seed)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self._start_key)
@@ -292,13 +306,6 @@ class HopperEnvBase(MujocoEnv):
         mujoco.mj_forward(self.model, self.data)
         self._last_action = (0.0,) * self.model.nu
         self._init_task(command)
-        self._obs = self._get_obs()
-        info = self._task_info()
-        info.update((key, 0.0) for key in self._reward_keys)
-        info["physics_error"] = None
-        if self.render_mode == "human":
-            self.render()
-        return self._obs, info
 
     def _randomize_dynamics(self) -> None:
         """Draw the episode's model parameters (tasks with domain randomisation)."""

@@ -108,17 +108,19 @@ class ModelRandomizer:
     def apply(self, data: mujoco.MjData, draw: dict[str, float]) -> None:
         """Set the model to nominal x ``draw`` and recompute MuJoCo's derived constants."""
         m, n = self.model, self.nominal
-        m.jnt_stiffness[:] = n["stiffness"]
-        m.body_mass[:] = n["mass"]
-        m.body_inertia[:] = n["inertia"]
+        # on copies of the nominal arrays, written to the model once each (each read of
+        # a model field builds a new array view)
+        stiffness, mass, inertia = n["stiffness"].copy(), n["mass"].copy(), n["inertia"].copy()
         for s in self._scales:
             if s.target == "joint_stiffness":
-                m.jnt_stiffness[s.index] *= draw[s.key]
+                stiffness[s.index] *= draw[s.key]
             else:
-                m.body_mass[s.index] *= draw[s.key]
-                m.body_inertia[s.index] *= draw[s.key]
-        m.geom_friction[:] = n["friction"]
-        m.geom_friction[self._geoms, 0] = draw["friction"]
+                mass[s.index] *= draw[s.key]
+                inertia[s.index] *= draw[s.key]
+        friction = n["friction"].copy()
+        friction[self._geoms, 0] = draw["friction"]
+        m.jnt_stiffness[:], m.body_mass[:], m.body_inertia[:] = stiffness, mass, inertia
+        m.geom_friction[:] = friction
         set_const_keeping_state(m, data)
 
     def info(self, draw: dict[str, float]) -> dict[str, float]:

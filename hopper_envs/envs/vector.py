@@ -185,14 +185,18 @@ class BatchedVectorEnv(VectorEnv):
 
     def _reset_ids(self, ids, seeds, options) -> dict[int, tuple]:
         """Reset the sub-envs ``ids`` through their single envs and copy them in; return
-        their first ``(observation, info)`` by sub-env."""
+        their first ``(observation, info)`` by sub-env when the env is looped (else the
+        batch view computes them for all sub-envs, and this returns an empty dict)."""
         first: dict[int, tuple] = {}
         if len(ids) == 0:
             return first
         ids = [int(i) for i in ids]
         for i in ids:
             env = self.envs[i]
-            first[i] = env.reset(seed=seeds[i], options=options)
+            if self.looped:
+                first[i] = env.reset(seed=seeds[i], options=options)
+            else:
+                env._reset_state(seeds[i], options)
             for name in _STATE_FIELDS:
                 self._bound[name][i] = getattr(env.data, name)
         if not self.looped:
@@ -410,6 +414,10 @@ def stack(values: list) -> Any:
 def with_rows(container: Any, ids: list[int], values: list) -> Any:
     """``container`` (from ``stack``) with rows ``ids`` set to the single-env ``values``;
     the arrays are copied, never written in place (the task logic may share them)."""
+    if type(container) is np.ndarray:  # a leaf, the common case, checked first
+        array = container.copy()
+        array[ids] = values
+        return array
     if isinstance(container, dict):
         return {k: with_rows(c, ids, [v[k] for v in values]) for k, c in container.items()}
     if isinstance(container, tuple) and hasattr(container, "_fields"):

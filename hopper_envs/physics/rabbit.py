@@ -33,6 +33,7 @@ class RabbitPhysics:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
         self.model, self.data = model, data
         self._qpos_view, self._qvel_view = data.qpos, data.qvel
+        self._force_view, self._xpos_view = data.actuator_force, data.xpos
         adr = {n: int(model.jnt_qposadr[model.joint(n).id]) for n in JOINTS}
         dof = {n: int(model.jnt_dofadr[model.joint(n).id]) for n in JOINTS}
         self._qx, self._qz, self._qpitch = adr["rootx"], adr["rootz"], adr["rooty"]
@@ -59,40 +60,41 @@ class RabbitPhysics:
     # -- base ----------------------------------------------------------------------------
     def hip_x(self) -> float:
         """Hip (torso origin) forward position, m."""
-        return float(self._qpos_view[self._qx])
+        return self._qpos_view.item(self._qx)
 
     def hip_height(self) -> float:
         """Hip height above the floor, m."""
-        return float(self._qpos_view[self._qz])
+        return self._qpos_view.item(self._qz)
 
     def hip_velocity(self) -> tuple[float, float]:
         """Hip (forward, vertical) velocity, m/s."""
-        return float(self._qvel_view[self._vx]), float(self._qvel_view[self._vz])
+        v = self._qvel_view
+        return v.item(self._vx), v.item(self._vz)
 
     def torso_pitch(self) -> float:
         """Torso pitch, rad: 0 upright, positive leaning forward (cumulative)."""
-        return float(self._qpos_view[self._qpitch])
+        return self._qpos_view.item(self._qpitch)
 
     def torso_pitch_rate(self) -> float:
         """Torso pitch rate, rad/s."""
-        return float(self._qvel_view[self._vpitch])
+        return self._qvel_view.item(self._vpitch)
 
     # -- joints --------------------------------------------------------------------------
     def joint_angles(self) -> list[float]:
         """(hip1, knee1, hip2, knee2), rad: hips relative to the torso, knees to the femur."""
-        q = self._qpos_view
-        return [float(q[i]) for i in self._q_joints]
+        q = self._qpos_view.tolist()
+        return [q[i] for i in self._q_joints]
 
     def joint_rates(self) -> list[float]:
         """(hip1, knee1, hip2, knee2) rates, rad/s."""
-        v = self._qvel_view
-        return [float(v[i]) for i in self._v_joints]
+        v = self._qvel_view.tolist()
+        return [v[i] for i in self._v_joints]
 
     def leg_joint_angles(self, leg: int) -> tuple[float, float]:
         """(hip, knee) angles of leg ``leg`` (0 or 1), rad."""
         q = self._qpos_view
         hip, knee = self._q_leg[leg]
-        return float(q[hip]), float(q[knee])
+        return q.item(hip), q.item(knee)
 
     def pinned_state(self, stance: int) -> tuple[np.ndarray, np.ndarray]:
         """The HZD pinned coordinates ``q = (torso pitch, hip_s, knee_s, hip_w, knee_w)``
@@ -102,14 +104,18 @@ class RabbitPhysics:
         return q[self._q_pinned[stance]], v[self._v_pinned[stance]]
 
     def joint_power(self) -> float:
-        """Sum of |torque x rate| over the actuated joints, W (as of the last step)."""
-        torque = self.data.actuator_force
-        return float(np.abs(np.asarray(torque) * self._qvel_view[self._v_joints]).sum())
+        """Sum of |torque x rate| over the actuated joints, W (as of the last step), summed
+        in actuator order."""
+        torque, v = self._force_view.tolist(), self._qvel_view.tolist()
+        total = 0.0
+        for tau, i in zip(torque, self._v_joints):
+            total += abs(tau * v[i])
+        return total
 
     # -- feet ----------------------------------------------------------------------------
     def foot_touch(self, leg: int) -> bool:
         """Whether foot ``leg`` (0 or 1) touches the floor (touch sensor of the last step)."""
-        return float(self._sensordata[self._touch[leg]]) > 0.0
+        return self._sensordata.item(self._touch[leg]) > 0.0
 
     def foot_position(self, leg: int) -> tuple[float, float]:
         """Foot ``leg``'s (x, z) of the contact point (sphere bottom), m."""
@@ -118,8 +124,9 @@ class RabbitPhysics:
 
     def lowest_knee_height(self) -> float:
         """Height of the lower knee (the tibia bodies' origins) above the floor, m."""
-        xpos = self.data.xpos
-        return min(float(xpos[b, 2]) for b in self._knee_bodies)
+        xpos = self._xpos_view
+        knee1, knee2 = self._knee_bodies
+        return min(xpos.item(knee1, 2), xpos.item(knee2, 2))
 
     # -- model ---------------------------------------------------------------------------
     def total_mass(self) -> float:
@@ -172,9 +179,11 @@ class BatchRabbitPhysics(RabbitPhysics):
         return [v[:, i].copy() for i in self._v_joints]
 
     def leg_joint_angles(self, leg):
-        legs = np.asarray(self._q_leg)[np.broadcast_to(leg, self._rows.shape)]  # (n, 2)
         q = self._b["qpos"]
-        return q[self._rows, legs[:, 0]], q[self._rows, legs[:, 1]]
+        (hip1, knee1), (hip2, knee2) = self._q_leg
+        second = np.asarray(leg) == 1
+        return np.where(second, q[:, hip2], q[:, hip1]), np.where(second, q[:, knee2],
+                                                                  q[:, knee1])
 
     def pinned_state(self, stance):
         """``(n, 5)`` pinned ``q`` and ``q_dot``, row ``i`` with leg ``stance[i]`` in stance."""
@@ -184,12 +193,17 @@ class BatchRabbitPhysics(RabbitPhysics):
                 self._b["qvel"][rows, np.asarray(self._v_pinned)[stance]])
 
     def joint_power(self):
-        torque = self._b["actuator_force"]
-        return np.abs(torque * self._b["qvel"][:, self._v_joints]).sum(axis=1)
+        torque, v = self._b["actuator_force"], self._b["qvel"]
+        total = np.zeros(len(self._rows))
+        for k, i in enumerate(self._v_joints):  # in actuator order, as the single env sums
+            total += np.abs(torque[:, k] * v[:, i])
+        return total
 
     def foot_touch(self, leg):
-        touch = np.asarray(self._touch)[np.broadcast_to(leg, self._rows.shape)]
-        return self._b["sensordata"][self._rows, touch] > 0.0
+        sensors = self._b["sensordata"]
+        touch = np.where(np.asarray(leg) == 1, sensors[:, self._touch[1]],
+                         sensors[:, self._touch[0]])
+        return touch > 0.0
 
     def lowest_knee_height(self):
         xpos = self._b["xpos"]
