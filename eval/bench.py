@@ -12,10 +12,13 @@ For each env it measures, on the unwrapped env with pre-drawn random actions:
   PPO policy of the yml architecture) choosing the learned part;
 
 and Gymnasium's ``Hopper-v5`` bare env against its own raw limit, in the same run. Each
-figure is the best of ``--repeats`` timings of ``--steps`` steps.
+figure is the best of ``--repeats`` timings of ``--steps`` steps, in rounds that time
+every figure of a row in turn (``_best_rates``): this machine's speed drifts by tens of
+percent over minutes, and the ratios hold better so than the figures.
 
 For the tasks with a native vector env (``gym.make_vec`` on ``mujoco.batch``) a second
-table gives env steps/s, also as a ratio to the same raw single-thread limit:
+table gives env steps/s, also as a ratio to the raw single-thread limit of the same model,
+timed again in turn with the native and batch figures:
 
 * ``native N``: the native vector env at N = 1, 16 and 64 sub-envs (the batch's threads,
   one per core);
@@ -67,6 +70,18 @@ def _best(fn, repeats: int) -> float:
     return best
 
 
+def _best_rates(timers: dict, repeats: int) -> dict[str, float]:
+    """Steps/s of each timer (a function that returns seconds per step): the best of
+    ``repeats`` rounds, each round running every timer once, in order. The speed of this
+    machine drifts by tens of percent over minutes, so the figures of one row are timed
+    side by side, and their ratios hold better than the figures do."""
+    best = dict.fromkeys(timers, float("inf"))
+    for _ in range(repeats):
+        for name, timer in timers.items():
+            best[name] = min(best[name], timer())
+    return {name: 1.0 / seconds for name, seconds in best.items()}
+
+
 def time_raw(env, actions, resets=frozenset()) -> float:
     """Seconds per ``mj_step(nstep=frame_skip)``, resetting the env at the step indices in
     ``resets`` (where the env's own episodes ended) so both visit the same kind of states."""
@@ -106,15 +121,15 @@ def bench_env(env_id: str, steps: int, repeats: int, with_policy: bool) -> dict:
     actions = rng.uniform(-1, 1, size=(steps, u.model.nu)).astype(np.float32)
     out = {"frame_skip": u.frame_skip, "timestep": u.model.opt.timestep}
     resets: set[int] = set()
-    out["env"] = 1.0 / _best(lambda: time_steps(u, actions, resets=resets), repeats)
-    out["raw"] = 1.0 / _best(lambda: time_raw(env, actions, resets), repeats)
-    out["gym.make"] = 1.0 / _best(lambda: time_steps(env, actions), repeats)
+    timers = {"env": lambda: time_steps(u, actions, resets=resets),  # first: it fills resets
+              "raw": lambda: time_raw(env, actions, resets),
+              "gym.make": lambda: time_steps(env, actions)}
     if task(env_id).baseline is not None:  # a task without a baseline has neither figure
         controller = task(env_id).make_baseline(u)
-        out["baseline"] = 1.0 / _best(
-            lambda: time_steps(u, actions, lambda e, o: controller.act(e)), repeats)
-        if with_policy:
-            out["residual"] = 1.0 / _best(lambda: time_residual(env_id, actions), repeats)
+        timers["baseline"] = lambda: time_steps(u, actions, lambda e, o: controller.act(e))
+    out.update(_best_rates(timers, repeats))
+    if task(env_id).baseline is not None and with_policy:
+        out["residual"] = 1.0 / _best(lambda: time_residual(env_id, actions), repeats)
     env.close()
     return out
 
@@ -156,8 +171,7 @@ def bench_gymnasium_hopper(steps: int, repeats: int) -> dict:
         return (time.perf_counter() - t) / len(actions)
 
     out = {"frame_skip": u.frame_skip, "timestep": u.model.opt.timestep,
-           "raw": 1.0 / _best(raw, repeats),
-           "env": 1.0 / _best(lambda: time_steps(u, actions), repeats)}
+           **_best_rates({"raw": raw, "env": lambda: time_steps(u, actions)}, repeats)}
     env.close()
     return out
 
@@ -316,15 +330,24 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
                  ppo: bool) -> dict:
     from gymnasium.vector import AsyncVectorEnv, SyncVectorEnv
 
-    out = {"raw": raw}
+    # the raw limit again, timed in turn with the native vector env and the batch (the
+    # single-env table's raw was timed minutes before)
+    env = gym.make(env_id)
+    actions = np.random.default_rng(0).uniform(
+        -1, 1, size=(steps, env.unwrapped.model.nu)).astype(np.float32)
+    resets: set[int] = set()
+    time_steps(env.unwrapped, actions, resets=resets)
+    timers = {"raw": lambda: time_raw(env, actions, resets)}
     for n in (1, 16, 64):
         def native(n=n):
             venv = gym.make_vec(env_id, num_envs=n)
             seconds = time_vector(venv, steps)
             venv.close()
             return seconds
-        out[f"native {n}"] = 1.0 / _best(native, repeats)
-    out["batch 64"] = 1.0 / _best(lambda: time_batch(env_id, steps), repeats)
+        timers[f"native {n}"] = native
+    timers["batch 64"] = lambda: time_batch(env_id, steps)
+    out = {"raw single env table": raw, **_best_rates(timers, repeats)}
+    env.close()
     for name, cls in (("sync 16", SyncVectorEnv), ("async 16", AsyncVectorEnv)):
         venv = cls([lambda: gym.make(env_id)] * 16)
         out[name] = 1.0 / _best(lambda: time_vector(venv, steps), repeats)

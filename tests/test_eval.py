@@ -187,12 +187,30 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
           "1", "--ppo-steps", "64", "--eval-episodes", "1", "--json", str(out))
     results = json.loads(out.read_text())
     vector = results["vector"]["hopper_envs/VerticalHop-v0"]
-    for key in ("native 64", "batch 64", "async 16", "residual 64", "ppo dummy",
+    for key in ("raw", "raw single env table", "native 64", "batch 64", "async 16",
+                "residual 64", "ppo dummy",
                 "ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
         assert vector[key] > 0, key
     timed = results["eval_seconds"]["hopper_envs/VerticalHop-v0"]
     assert set(timed) == {"baseline", "ppo_clone", "ppo_residual", "ppo_scratch"}
     assert all(seconds > 0 for seconds in timed.values())
+
+
+def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
+    from eval.bench import _best_rates
+
+    calls = []
+    seconds = {"raw": iter([0.5, 0.25, 0.4]), "env": iter([1.0, 2.0, 0.8])}
+
+    def timer(name):
+        def run():
+            calls.append(name)
+            return next(seconds[name])
+        return run
+
+    rates = _best_rates({"raw": timer("raw"), "env": timer("env")}, repeats=3)
+    assert calls == ["raw", "env"] * 3  # side by side in each round, not one after the other
+    assert rates == {"raw": 4.0, "env": 1.25}
 
 
 def test_gif_recorder_writes_a_small_animated_gif(tmp_path):
