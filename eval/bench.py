@@ -14,7 +14,8 @@ For each env it measures, on the unwrapped env with pre-drawn random actions:
 and Gymnasium's ``Hopper-v5`` bare env against its own raw limit, in the same run. Each
 figure is the best of ``--repeats`` timings of ``--steps`` steps, in rounds that time
 every figure of a row in turn (``_best_rates``): this machine's speed drifts by tens of
-percent over minutes, and the ratios hold better so than the figures.
+percent over minutes, and a row's ratios hold better when its figures are timed side by
+side.
 
 For the tasks with a native vector env (``gym.make_vec`` on ``mujoco.batch``) a second
 table gives env steps/s, also as a ratio to the raw single-thread limit of the same model,
@@ -82,6 +83,13 @@ def _best_rates(timers: dict, repeats: int) -> dict[str, float]:
     return {name: 1.0 / seconds for name, seconds in best.items()}
 
 
+def _random_actions(env, steps: int) -> np.ndarray:
+    """The ``(steps, nu)`` random actions in [-1, 1] that the single-env figures replay
+    (seeded, so the vector table's raw limit replays the single-env table's)."""
+    rng = np.random.default_rng(0)
+    return rng.uniform(-1, 1, size=(steps, env.unwrapped.model.nu)).astype(np.float32)
+
+
 def time_raw(env, actions, resets=frozenset()) -> float:
     """Seconds per ``mj_step(nstep=frame_skip)``, resetting the env at the step indices in
     ``resets`` (where the env's own episodes ended) so both visit the same kind of states."""
@@ -115,10 +123,9 @@ def time_steps(env, actions, act=None, resets=None) -> float:
 
 
 def bench_env(env_id: str, steps: int, repeats: int, with_policy: bool) -> dict:
-    rng = np.random.default_rng(0)
     env = gym.make(env_id)
     u = env.unwrapped
-    actions = rng.uniform(-1, 1, size=(steps, u.model.nu)).astype(np.float32)
+    actions = _random_actions(env, steps)
     out = {"frame_skip": u.frame_skip, "timestep": u.model.opt.timestep}
     resets: set[int] = set()
     timers = {"env": lambda: time_steps(u, actions, resets=resets),  # first: it fills resets
@@ -333,8 +340,7 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     # the raw limit again, timed in turn with the native vector env and the batch (the
     # single-env table's raw was timed minutes before)
     env = gym.make(env_id)
-    actions = np.random.default_rng(0).uniform(
-        -1, 1, size=(steps, env.unwrapped.model.nu)).astype(np.float32)
+    actions = _random_actions(env, steps)
     resets: set[int] = set()
     time_steps(env.unwrapped, actions, resets=resets)
     timers = {"raw": lambda: time_raw(env, actions, resets)}
