@@ -23,6 +23,9 @@ timed again in turn with the native and batch figures:
 
 * ``native N``: the native vector env at N = 1, 16 and 64 sub-envs (the batch's threads,
   one per core);
+* ``native 64 physics``: the native vector env at N = 64 counted over its ``Batch.step``
+  calls alone (the same timing, without the task logic, resets and copies around them):
+  the native env's ceiling on this machine, had its Python cost nothing;
 * ``batch 64``: the physics alone, its ceiling: ``Batch.step(nstep=frame_skip)`` of 64
   simulations of the env's model on random controls, restarted from the start keyframe
   every 100 steps, with no task logic, per-env resets or copies (``time_batch``);
@@ -183,16 +186,42 @@ def bench_gymnasium_hopper(steps: int, repeats: int) -> dict:
     return out
 
 
-def time_vector(venv, steps: int) -> float:
-    """Seconds per env step (sub-env steps) of a Gymnasium vector env on random actions."""
+class _TimedBatch:
+    """A native vector env's ``mujoco.batch.Batch`` whose ``step`` adds the seconds it
+    takes to ``seconds`` (everything else passes through)."""
+
+    def __init__(self, batch):
+        self._batch, self.seconds = batch, 0.0
+
+    def step(self, *args, **kwargs):
+        t = time.perf_counter()
+        try:
+            return self._batch.step(*args, **kwargs)
+        finally:
+            self.seconds += time.perf_counter() - t
+
+    def __getattr__(self, name):
+        return getattr(self._batch, name)
+
+
+def time_vector(venv, steps: int, physics: list | None = None) -> float:
+    """Seconds per env step (sub-env steps) of a Gymnasium vector env on random actions.
+    With a list ``physics`` (a native vector env only), the seconds per env step spent
+    in its ``Batch.step`` calls, the physics, are appended to it."""
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, size=(max(1, steps // venv.num_envs),)
                           + venv.action_space.shape).astype(np.float32)
     venv.reset(seed=0)
+    if physics is not None:
+        timed = venv.batch = _TimedBatch(venv.batch)
     t = time.perf_counter()
     for a in actions:
         venv.step(a)
-    return (time.perf_counter() - t) / (len(actions) * venv.num_envs)
+    seconds = (time.perf_counter() - t) / (len(actions) * venv.num_envs)
+    if physics is not None:
+        venv.batch = timed._batch
+        physics.append(timed.seconds / (len(actions) * venv.num_envs))
+    return seconds
 
 
 def time_batch(env_id: str, steps: int, n: int = 64) -> float:
@@ -344,15 +373,17 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     resets: set[int] = set()
     time_steps(env.unwrapped, actions, resets=resets)
     timers = {"raw": lambda: time_raw(env, actions, resets)}
+    physics: list[float] = []  # native 64's seconds in Batch.step per env step, by round
     for n in (1, 16, 64):
         def native(n=n):
             venv = gym.make_vec(env_id, num_envs=n)
-            seconds = time_vector(venv, steps)
+            seconds = time_vector(venv, steps, physics if n == 64 else None)
             venv.close()
             return seconds
         timers[f"native {n}"] = native
     timers["batch 64"] = lambda: time_batch(env_id, steps)
     out = {"raw single env table": raw, **_best_rates(timers, repeats)}
+    out["native 64 physics"] = 1.0 / min(physics)
     env.close()
     for name, cls in (("sync 16", SyncVectorEnv), ("async 16", AsyncVectorEnv)):
         venv = cls([lambda: gym.make(env_id)] * 16)
@@ -438,7 +469,8 @@ def main(argv=None) -> int:
                 vector[env_id] = bench_vector(env_id, results[env_id]["raw"], args.steps,
                                               args.repeats, args.ppo_steps, args.policy)
     if vector:
-        columns = ("native 1", "native 16", "native 64", "batch 64", "sync 16", "async 16",
+        columns = ("native 1", "native 16", "native 64", "native 64 physics", "batch 64",
+                   "sync 16", "async 16",
                    "residual 64", "ppo dummy", "ppo native", "ppo native 64",
                    "ppo residual", "ppo residual 16")
         print("\n| env (vector) | " + " | ".join(f"{c} (steps/s, x raw)" for c in columns)

@@ -187,7 +187,8 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
           "1", "--ppo-steps", "64", "--eval-episodes", "1", "--json", str(out))
     results = json.loads(out.read_text())
     vector = results["vector"]["hopper_envs/VerticalHop-v0"]
-    for key in ("raw", "raw single env table", "native 64", "batch 64", "async 16",
+    for key in ("raw", "raw single env table", "native 64", "native 64 physics",
+                "batch 64", "async 16",
                 "residual 64", "ppo dummy",
                 "ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
         assert vector[key] > 0, key
@@ -211,6 +212,19 @@ def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
     rates = _best_rates({"raw": timer("raw"), "env": timer("env")}, repeats=3)
     assert calls == ["raw", "env"] * 3  # side by side in each round, not one after the other
     assert rates == {"raw": 4.0, "env": 1.25}
+
+
+def test_bench_times_the_physics_of_a_native_vector_env_within_its_steps():
+    import gymnasium as gym
+
+    from eval.bench import time_vector
+
+    venv = gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=4)
+    batch, physics = venv.batch, []
+    seconds = time_vector(venv, 80, physics)
+    assert venv.batch is batch  # the timing proxy is taken off again
+    assert len(physics) == 1 and 0 < physics[0] < seconds
+    venv.close()
 
 
 def test_gif_recorder_writes_a_small_animated_gif(tmp_path):

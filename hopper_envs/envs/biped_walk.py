@@ -315,9 +315,11 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
                 "_hip_height": self._hip_height, "_fallen": self._fallen,
                 "_stalled": self._stalled}
 
-    def _set_batch_state(self, state: dict[str, Any]) -> None:
+    def _set_batch_state(self, state: dict[str, Any], ids: list[int] | None = None) -> None:
+        """Hold ``state`` (``_batch_state``'s structure, as arrays) on a batch view; ``ids``
+        are the sub-envs that changed (None: all), whose push schedules restarted."""
         self.__dict__.update(state)
-        self._pushes.refresh()  # sub-envs reset: their push schedules restarted
+        self._pushes.refresh(ids)
 
     def _phase_of(self, stance: int) -> float:
         """The normalised phase with leg ``stance`` in stance (see the observation)."""
@@ -434,8 +436,14 @@ class _SubEnvPushes:
         self._enabled = envs[0]._pushes.enabled
         self.refresh()
 
-    def refresh(self) -> None:
-        """Re-read every sub-env's schedule."""
+    def refresh(self, ids: list[int] | None = None) -> None:
+        """Re-read the schedules of the sub-envs ``ids`` (None: every sub-env's)."""
+        if ids is not None:
+            for i in ids:
+                pushes = self._envs[i]._pushes
+                self._next[i], self._end[i] = pushes.next_start, pushes.end
+                self._force[i], self._count[i] = pushes.force, pushes.count
+            return
         schedules = [env._pushes for env in self._envs]
         self._next = np.array([p.next_start for p in schedules], dtype=float)
         self._end = np.array([p.end for p in schedules], dtype=float)

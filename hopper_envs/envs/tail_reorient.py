@@ -371,7 +371,9 @@ class TailReorient3DEnv(HopperEnvBase):
                 "_quat": self._quat, "_error_vec": self._error_vec, "_error": self._error,
                 "_tail": self._tail}
 
-    def _set_batch_state(self, state: dict[str, Any]) -> None:
+    def _set_batch_state(self, state: dict[str, Any], ids: list[int] | None = None) -> None:
+        """Hold ``state`` (``_batch_state``'s structure, as arrays) on a batch view; ``ids``
+        are the sub-envs that changed (None: all)."""
         self.__dict__.update(state)
 
     # -- per step (floats for one simulation, arrays for a batch: hopper_envs.ops) --------

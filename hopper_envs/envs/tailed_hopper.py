@@ -100,7 +100,9 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
                 "_apex": self._apex, "_nominal_stance": self._nominal_stance,
                 "_spring_scale": self.physics._spring_scale}
 
-    def _set_batch_state(self, state: dict[str, Any]) -> None:
+    def _set_batch_state(self, state: dict[str, Any], ids: list[int] | None = None) -> None:
+        """Hold ``state`` (``_batch_state``'s structure, as arrays) on a batch view; ``ids``
+        are the sub-envs that changed (None: all)."""
         state = dict(state)
         self.physics.set_spring_scales(state.pop("_spring_scale"))
         self.__dict__.update(state)

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import os
 from typing import Any
 
@@ -201,7 +202,8 @@ class BatchedVectorEnv(VectorEnv):
                 self._bound[name][i] = getattr(env.data, name)
         if not self.looped:
             self._view._set_batch_state(with_rows(
-                self._view._batch_state(), ids, [self.envs[i]._batch_state() for i in ids]))
+                self._view._batch_state(), ids, [self.envs[i]._batch_state() for i in ids]),
+                ids)
         if self._per_env_models:
             self.batch.set_models([e.model for e in self.envs])
         self.batch.forward(ids)  # derived fields and sensors, as the single env's mj_forward
@@ -221,7 +223,11 @@ class BatchedVectorEnv(VectorEnv):
         ids = np.flatnonzero(stepping) if any_reset or any_idle else None
         self._bound["ctrl"][:] = self._ctrl_center + self._ctrl_half * clipped
         t0 = self._time.copy()
-        bad0 = self._bad_state_warnings()
+        # a sub-env in its first physics step after t = 0 also compares MuJoCo's warning
+        # counters (as the single env does); read them only when there is one
+        fresh = t0 < self._min_advance
+        check_fresh = bool(fresh.any())
+        bad0 = self._bad_state_warnings() if check_fresh else None
         errors = np.full(self.num_envs, None, dtype=object)
         if ids is None or len(ids):
             try:
@@ -229,9 +235,10 @@ class BatchedVectorEnv(VectorEnv):
             except mujoco.batch.SimulationError as exc:
                 for sim in exc.ids:
                     errors[sim] = f"MuJoCo error: {self.batch.error(int(sim))}"
-        diverged = stepping & ((self._time < t0 + self._min_advance)
-                               | ((t0 < self._min_advance)
-                                  & (self._bad_state_warnings() != bad0)))
+        late = self._time < t0 + self._min_advance
+        if check_fresh:
+            late |= fresh & (self._bad_state_warnings() != bad0)
+        diverged = stepping & late
         for sim in np.flatnonzero(diverged):
             if errors[sim] is None:
                 errors[sim] = self._divergence(int(sim))
@@ -247,7 +254,10 @@ class BatchedVectorEnv(VectorEnv):
         if any_idle:
             observation[idle] = self._obs[idle]
         terms = view._reward_terms(clipped, healthy=~failed)
-        terms = {k: np.where(stepping, v, 0.0) for k, v in terms.items()}
+        if any_reset or any_idle:  # no reward where a sub-env did not step
+            terms = {k: np.where(stepping, v, 0.0) for k, v in terms.items()}
+        else:
+            terms = {k: _rows(v, self.num_envs) for k, v in terms.items()}
         reward = sum(terms.values())
         ended = view._is_terminated()
         terminated, truncated = self._end_flags(failed | ended, stepping)
@@ -385,6 +395,14 @@ def vector_env_class(env_class: type) -> type:
                    "(``hopper_envs.envs.vector.BatchedVectorEnv``)."})
 
 
+def _rows(value, num_envs: int) -> np.ndarray:
+    """A reward term as ``(num_envs,)`` floats: the term's own array when it is one, else
+    its value broadcast (as ``np.where`` over every sub-env would give it)."""
+    if type(value) is np.ndarray and value.shape == (num_envs,) and value.dtype == np.float64:
+        return value
+    return np.full(num_envs, value, dtype=np.float64)
+
+
 def _obs_rows(columns: np.ndarray, num_envs: int) -> np.ndarray:
     """The ``(num_envs, dim)`` observation from a layout's ``(dim, num_envs)`` build."""
     if columns.shape != (columns.shape[0], num_envs):  # an entry the same for all
@@ -424,15 +442,25 @@ def with_rows(container: Any, ids: list[int], values: list) -> Any:
         return type(container)(*(with_rows(getattr(container, f), ids,
                                            [getattr(v, f) for v in values])
                                  for f in container._fields))
-    if dataclasses.is_dataclass(container):
+    names = _dataclass_fields(type(container))
+    if names is not None:
         out = copy.copy(container)
-        for f in dataclasses.fields(container):
-            setattr(out, f.name, with_rows(getattr(container, f.name), ids,
-                                           [getattr(v, f.name) for v in values]))
+        for name in names:
+            setattr(out, name, with_rows(getattr(container, name), ids,
+                                         [getattr(v, name) for v in values]))
         return out
     array = np.array(container)  # a copy
     array[ids] = values
     return array
+
+
+@functools.cache
+def _dataclass_fields(cls: type) -> tuple[str, ...] | None:
+    """The field names of the dataclass ``cls`` (None for another type), looked up once
+    per type: ``with_rows`` runs at every reset."""
+    if not dataclasses.is_dataclass(cls):
+        return None
+    return tuple(f.name for f in dataclasses.fields(cls))
 
 
 def batch_view(env, physics, time: np.ndarray):
