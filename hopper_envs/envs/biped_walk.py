@@ -282,13 +282,15 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     def _update_task(self) -> None:
         p, ops = self.physics, self._ops
         swing = 1 - self._stance
-        switch = p.foot_touch(swing) & (self._phase_of(self._stance) > _STANCE_SWITCH_PHASE)
+        phase = self._phase_of(self._stance)
+        switch = p.foot_touch(swing) & (phase > _STANCE_SWITCH_PHASE)
         self._stance = ops.where(switch, swing, self._stance)
         self._step_count = self._step_count + switch
         self._last_step_time = ops.where(switch, self.data.time, self._last_step_time)
         self._speed_average += self._speed_blend * (p.hip_velocity()[0] - self._speed_average)
         self._update_pushes()
-        self._refresh()
+        # the phase is the new stance leg's after a switch (in any sub-env: then all anew)
+        self._refresh(None if ops.any(switch) else phase)
 
     def _update_pushes(self) -> None:
         """Advance the push schedule and set the next step's push (a batch view runs each
@@ -328,10 +330,11 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         low, high = self._phase_range
         return (theta - low) / (high - low)
 
-    def _refresh(self) -> None:
-        """Per-step quantities shared by the observation, reward, termination and info."""
+    def _refresh(self, phase=None) -> None:
+        """Per-step quantities shared by the observation, reward, termination and info
+        (``phase``: the stance leg's phase when the caller has it, else computed)."""
         p = self.physics
-        self._phase = self._phase_of(self._stance)
+        self._phase = self._phase_of(self._stance) if phase is None else phase
         self._pitch = p.torso_pitch()
         self._hip_height = p.hip_height()
         knees_low = p.lowest_knee_height() < _KNEE_FALL_HEIGHT
