@@ -71,6 +71,30 @@ def test_train_save_load_and_resume(tmp_path, algo, residual):
     assert policy.obs_mean is not None  # VecNormalize statistics travel with the model
 
 
+def test_resume_goes_on_to_a_new_total_and_refuses_another_recipe(tmp_path):
+    _train(tmp_path, "--algo", "ppo", "--run-name", "run", "--timesteps", "512")
+    run = tmp_path / "run"
+    config = (run / "config.yml").read_text()
+    for flags, named in ((["--n-steps", "64"], "--n-steps"),
+                         (["--hyperparams", "learning_rate=0.001"],
+                          "--hyperparams learning_rate"),
+                         (["--timesteps", "256"], "--timesteps 256")):
+        done = _run("--algo", "ppo", "--n-envs", "1", "--resume", str(run), *flags)
+        assert done.returncode != 0 and "Traceback" not in done.stderr
+        assert named in done.stderr.strip().splitlines()[-1]
+        assert (run / "config.yml").read_text() == config  # nothing changed
+    # the run's own values are no change, and --timesteps is the new total
+    first = runs.checkpoint_step(runs.newest_checkpoint(run))  # one rollout: 1024
+    total = first + 2048
+    _train(tmp_path, "--algo", "ppo", "--resume", str(run), "--timesteps", str(total),
+           "--hyperparams", f"learning_rate={yaml.safe_load(config)['learning_rate']}")
+    assert runs.checkpoint_step(runs.newest_checkpoint(run)) >= total
+    assert yaml.safe_load((run / "config.yml").read_text())["n_timesteps"] == total
+    meta = json.loads((run / "run.json").read_text())
+    assert meta["n_timesteps"] == total
+    assert [s["steps"] for s in meta["training_time"]] == [[0, first], [first, total]]
+
+
 def test_resume_refuses_a_run_of_another_algorithm(tmp_path):
     _train(tmp_path, "--algo", "ppo", "--run-name", "run", "--timesteps", "512")
     cmd = [sys.executable, "-m", "train", "--env", ENV, "--algo", "sac", "--resume",

@@ -100,7 +100,8 @@ def parse_args(argv=None) -> Args:
                    help="learn a residual on the env's analytic baseline")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timesteps", type=int, default=None,
-                   help="total environment steps (default: n_timesteps of the yml)")
+                   help="total environment steps (default: n_timesteps of the yml; with "
+                        "--resume, the run's new total)")
     p.add_argument("--n-envs", type=int, default=None)
     p.add_argument("--n-steps", type=int, default=None,
                    help="PPO rollout steps per env (default: the yml block's)")
@@ -262,6 +263,40 @@ def new_run_folder(args, argv, config: dict, tag: str, saved_args: dict,
     return run_dir
 
 
+def _resume_changes(args, config: dict, algo_cls) -> list[str]:
+    """The flags of a ``--resume`` that ask for another recipe than the run's
+    ``config.yml``: a flag that repeats the run's own value is no change."""
+    asked = {"--n-envs": ("n_envs", args.n_envs), "--n-steps": ("n_steps", args.n_steps),
+             "--batch-size": ("batch_size", args.batch_size),
+             "--residual-warmup": ("residual_warmup_steps", args.residual_warmup),
+             "--critic-warmup": ("critic_warmup_steps", args.critic_warmup),
+             "--action-repeat": ("action_repeat", args.action_repeat)}
+    changed = [flag for flag, (key, value) in asked.items()
+               if value is not None and value != config.get(key, 1 if key == "action_repeat"
+                                                             else None)]
+    if args.residual_zero_init and not config.get("residual_zero_init"):
+        changed.append("--residual-zero-init")
+    if args.imitate and config.get("imitate") is None:
+        changed.append("--imitate")
+    try:
+        overrides = parse_overrides(args.hyperparams or [], config, algo_cls)
+    except ValueError as error:
+        raise SystemExit(f"python -m train: error: --hyperparams: {error}") from None
+    changed += [f"--hyperparams {key}" for key, value in overrides.items()
+                if config.get(key) != value]
+    return changed
+
+
+def _set_total_steps(run_dir: Path, config: dict) -> None:
+    """Record a resumed run's new total (``--timesteps``) in its ``config.yml`` and
+    ``run.json``, so that the run's files say what it was trained for."""
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    path = run_dir / "run.json"
+    meta = json.loads(path.read_text())
+    meta["n_timesteps"] = config["n_timesteps"]
+    path.write_text(json.dumps(meta, indent=2) + "\n")
+
+
 def record_wall_time(run_dir: Path, start: int, end: int, seconds: float, vec: str) -> None:
     """Append one training segment (``--resume`` adds another) to ``run.json``'s
     ``training_time``: its env steps, wall-clock seconds of ``learn`` (evaluations and
@@ -382,6 +417,12 @@ def main(argv=None) -> Path:
             raise SystemExit(f"--resume {run_dir}: run was {saved['env']} {saved['algo']} "
                              f"residual={saved['residual']}, not what the arguments ask")
         config = yaml.safe_load((run_dir / "config.yml").read_text())
+        changed = _resume_changes(args, config, algo_cls)
+        if changed:
+            raise _resume_error(run_dir, f"{', '.join(changed)} would change the run's "
+                                         "recipe (its config.yml); start a new run for it")
+        if args.timesteps is not None:  # a new total: the run goes on to it
+            config["n_timesteps"] = int(args.timesteps)
     else:
         config = load_hyperparams(args.algo, args.env, args.residual)
         if args.imitate:
@@ -448,6 +489,11 @@ def main(argv=None) -> Path:
         model, venv = _load_newest_checkpoint(run_dir, algo_cls, venv, normalize,
                                               replay_buffer=args.algo == "sac")
         done = model.num_timesteps
+        if args.timesteps is not None:
+            if args.timesteps <= done:
+                raise _resume_error(run_dir, f"--timesteps {args.timesteps}: its newest "
+                                             f"checkpoint has {done} steps already")
+            _set_total_steps(run_dir, config)
     else:
         if normalize is not None:
             venv = VecNormalize(venv, **normalize)
