@@ -193,10 +193,10 @@ def optimise_episode(env, controller, seed: int, options: dict, maxiter: int = M
 
 def episode_grid(env, episodes: int, seed: int) -> list[tuple[int, dict]]:
     """``(seed, options)`` of each episode: seeds ``seed`` .., commands spread evenly over
-    the range (``hopper_envs.rollout.command_fractions``, as ``python -m eval``). Raises
+    the range (``hopper_envs.rollout.command_grid``, as ``python -m eval``). Raises
     ``ValueError`` for fewer than one episode or seeds outside 0 .. 9999 (the test split's
     seeds are never used)."""
-    from hopper_envs.rollout import command_fractions
+    from hopper_envs.rollout import command_grid
 
     if episodes < 1:
         raise ValueError(f"episodes={episodes}: needs at least one episode")
@@ -204,8 +204,7 @@ def episode_grid(env, episodes: int, seed: int) -> list[tuple[int, dict]]:
     if seed < 0 or seed + episodes > end:
         raise ValueError(f"seed={seed}: seeds {seed}..{seed + episodes - 1} leave 0..{end - 1}"
                          " (the test split, 10000 up, is never used)")
-    u = env.unwrapped
-    return [(seed + i, u.command_options(f)) for i, f in enumerate(command_fractions(episodes))]
+    return [(seed + i, options) for i, options in enumerate(command_grid(env, episodes))]
 
 
 def oracle_report(episodes: int = EPISODES, seed: int = SEED, maxiter: int = MAXITER,
