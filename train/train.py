@@ -263,19 +263,35 @@ def new_run_folder(args, argv, config: dict, tag: str, saved_args: dict,
     return run_dir
 
 
+#: the flags that set a key of a run's ``config.yml``: flag -> (``Args`` field, key). The
+#: layout flags go in before ``--hyperparams`` (which may override them), the others after.
+_LAYOUT_FLAGS = {"--n-envs": ("n_envs", "n_envs"), "--n-steps": ("n_steps", "n_steps"),
+                 "--batch-size": ("batch_size", "batch_size")}
+_TRAINING_FLAGS = {"--residual-zero-init": ("residual_zero_init", "residual_zero_init"),
+                   "--residual-warmup": ("residual_warmup", "residual_warmup_steps"),
+                   "--critic-warmup": ("critic_warmup", "critic_warmup_steps"),
+                   "--action-repeat": ("action_repeat", "action_repeat")}
+#: a key's value in a config.yml that does not hold it
+_CONFIG_DEFAULTS = {"action_repeat": 1}
+
+
+def _flag_settings(args, flags: dict) -> dict[str, tuple[str, object]]:
+    """``{flag: (config key, value)}`` of the ``flags`` given on the command line (an
+    option left at None, or a switch left off, is not given)."""
+    given = {}
+    for flag, (field, key) in flags.items():
+        value = getattr(args, field)
+        if value is not None and value is not False:
+            given[flag] = (key, value)
+    return given
+
+
 def _resume_changes(args, config: dict, algo_cls) -> list[str]:
     """The flags of a ``--resume`` that ask for another recipe than the run's
     ``config.yml``: a flag that repeats the run's own value is no change."""
-    asked = {"--n-envs": ("n_envs", args.n_envs), "--n-steps": ("n_steps", args.n_steps),
-             "--batch-size": ("batch_size", args.batch_size),
-             "--residual-warmup": ("residual_warmup_steps", args.residual_warmup),
-             "--critic-warmup": ("critic_warmup_steps", args.critic_warmup),
-             "--action-repeat": ("action_repeat", args.action_repeat)}
-    changed = [flag for flag, (key, value) in asked.items()
-               if value is not None and value != config.get(key, 1 if key == "action_repeat"
-                                                             else None)]
-    if args.residual_zero_init and not config.get("residual_zero_init"):
-        changed.append("--residual-zero-init")
+    given = {**_flag_settings(args, _LAYOUT_FLAGS), **_flag_settings(args, _TRAINING_FLAGS)}
+    changed = [flag for flag, (key, value) in given.items()
+               if value != config.get(key, _CONFIG_DEFAULTS.get(key))]
     if args.imitate and config.get("imitate") is None:
         changed.append("--imitate")
     try:
@@ -429,21 +445,12 @@ def main(argv=None) -> Path:
             config["imitate"] = {}
         if args.timesteps is not None:
             config["n_timesteps"] = args.timesteps
-        for key in ("n_envs", "n_steps", "batch_size"):
-            if getattr(args, key) is not None:
-                config[key] = getattr(args, key)
+        config.update(_flag_settings(args, _LAYOUT_FLAGS).values())
         try:
             config.update(parse_overrides(args.hyperparams or [], config, algo_cls))
         except ValueError as error:
             raise SystemExit(f"python -m train: error: --hyperparams: {error}") from None
-        if args.residual_zero_init:
-            config["residual_zero_init"] = True
-        if args.residual_warmup is not None:
-            config["residual_warmup_steps"] = args.residual_warmup
-        if args.critic_warmup is not None:
-            config["critic_warmup_steps"] = args.critic_warmup
-        if args.action_repeat is not None:
-            config["action_repeat"] = args.action_repeat
+        config.update(_flag_settings(args, _TRAINING_FLAGS).values())
         if args.imitate:
             try:
                 config["imitate"] = asdict(ImitationSettings.from_config(config["imitate"]))
