@@ -158,6 +158,26 @@ def test_pickle_round_trip_continues_identically(env):
     np.testing.assert_array_equal(env.reset()[0], clone.reset()[0])
 
 
+def test_restoring_a_snapshot_replays_the_episode_bit_for_bit(env):
+    """``snapshot``/``restore``: a planner's roll-back (train.corrector) replays exactly,
+    however far the env went on in between, and leaves the generator where it was."""
+    env.reset(seed=7)
+    actions = _actions(env, 80)
+    u = env.unwrapped
+    for a in actions[:30]:
+        u.step(a)
+    snapshot = u.snapshot()
+    first = [u.step(a) for a in actions[30:]]
+    after = u.reset()[0]
+    u.restore(snapshot)
+    again = [u.step(a) for a in actions[30:]]
+    for (o1, r1, t1, _, i1), (o2, r2, t2, _, i2) in zip(first, again):
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, t1) == (r2, t2)
+        assert i1.keys() == i2.keys()
+    np.testing.assert_array_equal(after, u.reset()[0])
+
+
 def test_rgb_array_rendering_is_headless(env_id):
     env = gym.make(env_id, render_mode="rgb_array", width=160, height=120)
     env.reset(seed=0)

@@ -326,33 +326,40 @@ class HopperEnvBase(MujocoEnv):
         self.data.qpos[:] += self.np_random.uniform(-s, s, size=self.model.nq)
         self.data.qvel[:] += self.np_random.uniform(-s, s, size=self.model.nv)
 
-    # -- pickling ------------------------------------------------------------------------
-    def __getstate__(self) -> dict[str, Any]:
+    # -- snapshots and pickling ----------------------------------------------------------
+    def snapshot(self) -> dict[str, Any]:
+        """The env's episode state now: the physics (MuJoCo's integration state and the
+        sensors), the random generator and the task state. ``restore(snapshot)`` on this
+        env puts it back, and the episode then goes on bit for bit as it did from here
+        (a planner rolls out from one state many times, as ``train.corrector`` does)."""
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         physics = np.empty(mujoco.mj_stateSize(self.model, spec))
         mujoco.mj_getState(self.model, self.data, physics, spec)
         rng = None if self._np_random is None else self._np_random.bit_generator.state
-        return {
-            "init_kwargs": self._init_kwargs,
-            "physics": physics,
-            "sensordata": self.data.sensordata.copy(),
-            "np_random": rng,
-            "np_random_seed": self._np_random_seed,
-            "task": copy.deepcopy(self._task_state()),
-        }
+        return {"physics": physics, "sensordata": self.data.sensordata.copy(),
+                "np_random": rng, "np_random_seed": self._np_random_seed,
+                "task": copy.deepcopy(self._task_state())}
+
+    def restore(self, snapshot: dict[str, Any]) -> None:
+        """Return to a ``snapshot`` of this env (of the same model: a domain-randomised
+        episode's model is not in it)."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        mujoco.mj_setState(self.model, self.data, snapshot["physics"], spec)
+        mujoco.mj_forward(self.model, self.data)
+        self.data.sensordata[:] = snapshot["sensordata"]
+        if snapshot["np_random"] is not None:
+            generator = np.random.Generator(np.random.PCG64())
+            generator.bit_generator.state = snapshot["np_random"]
+            self._np_random = generator
+            self._np_random_seed = snapshot["np_random_seed"]
+        self._restore_task_state(copy.deepcopy(snapshot["task"]))
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"init_kwargs": self._init_kwargs, **self.snapshot()}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__init__(**state["init_kwargs"])
-        spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        mujoco.mj_setState(self.model, self.data, state["physics"], spec)
-        mujoco.mj_forward(self.model, self.data)
-        self.data.sensordata[:] = state["sensordata"]
-        if state["np_random"] is not None:
-            generator = np.random.Generator(np.random.PCG64())
-            generator.bit_generator.state = state["np_random"]
-            self._np_random = generator
-            self._np_random_seed = state["np_random_seed"]
-        self._restore_task_state(state["task"])
+        self.restore(state)
 
     # -- task hooks ----------------------------------------------------------------------
     reward_term_names: tuple[str, ...] = ()
