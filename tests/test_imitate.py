@@ -135,7 +135,9 @@ def test_actor_mean_is_the_deterministic_action(imitate_run):
 
 
 @pytest.mark.parametrize("flags, message", [
-    (["--imitate", "--residual"], "not with --residual"),
+    (["--imitate", "--residual"], "--residual --imitate: hopper_envs/VerticalHop-v0 has no "
+                                  "final-error corrector"),
+    (["--imitate", "--algo", "sac"], "--imitate fits a PPO policy: not with --algo sac"),
     (["--imitate", "--engine", "rllib"], "--imitate is for --engine sb3"),
     (["--critic-warmup", "100"], "--critic-warmup needs --imitate"),
     (["--imitate", "--hyperparams", "imitate={rounds: 0}"], "rounds must be an integer >= 1"),

@@ -24,6 +24,13 @@ a candidate of ``python -m eval select`` beside PPO's checkpoints, and each roun
 (episodes, falls, the fit's loss) go to ``imitation.json``. The expert's env steps are not
 counted in PPO's ``num_timesteps``; ``imitation.json`` has them.
 
+**A residual** (``--residual --imitate``) already holds the baseline, so it is not fitted to
+the baseline's actions but to the labels of a corrector of the final error
+(``train.corrector``, on the envs of ``train.corrector.TERMINAL_ERROR``): its output
+starts at zero (the baseline alone), the policy flies every episode of every round, and
+each round's ``steps`` env steps are whole episodes from training seeds, labelled in
+``workers`` processes (``expert_decay`` has no use there).
+
 The controllers keep state the observation does not show (the Raibert controller's slewed
 speed reference and speed integral, the pump's apex memory), so the clone approximates a
 function of the observation alone; ``imitation.json`` and the validation figures say how
@@ -55,6 +62,8 @@ class ImitationSettings:
         batch_size: samples per gradient step.
         learning_rate: Adam's step size.
         expert_decay: the baseline acts with probability ``expert_decay ** round``.
+        workers: processes that label a residual's episodes (``train.corrector``); the
+            labels do not depend on it.
     """
 
     rounds: int = 4
@@ -63,9 +72,10 @@ class ImitationSettings:
     batch_size: int = 512
     learning_rate: float = 1e-3
     expert_decay: float = 0.5
+    workers: int = 1
 
     def __post_init__(self):
-        for name in ("rounds", "steps", "epochs", "batch_size"):
+        for name in ("rounds", "steps", "epochs", "batch_size", "workers"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"imitate {name} must be an integer >= 1, got {value!r}")
@@ -171,14 +181,28 @@ def fit(policy, inputs: np.ndarray, targets: np.ndarray, settings: ImitationSett
 
 
 def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed: int,
-          settings: ImitationSettings, run_dir: Path, progress: bool = False) -> dict:
-    """Fit ``model``'s actor to the baseline of ``env_id`` by DAgger (module docstring) and
-    set ``vec_normalize``'s observation statistics (when not None) from the data; save the
-    clone as ``run_dir/clone`` and the rounds' record as ``run_dir/imitation.json``."""
+          settings: ImitationSettings, run_dir: Path, progress: bool = False,
+          residual_scale: float | None = None) -> dict:
+    """Fit ``model``'s actor to the baseline of ``env_id`` by DAgger (module docstring), or
+    a residual's of ``residual_scale`` to the corrector's labels (``train.corrector``; its
+    output is zeroed first), and set ``vec_normalize``'s observation statistics (when not
+    None) from the data; save the clone as ``run_dir/clone`` and the rounds' record as
+    ``run_dir/imitation.json``."""
     policy = model.policy
     generator = torch.Generator().manual_seed(int(seed))
     optimizer = torch.optim.Adam(actor_parameters(policy), lr=settings.learning_rate)
-    collector = Collector(env_id, env_kwargs, n_envs, seed, np.random.default_rng(seed))
+    if residual_scale is None:
+        collector = Collector(env_id, env_kwargs, n_envs, seed, np.random.default_rng(seed))
+    else:
+        from train.corrector import CorrectorCollector
+
+        from train.train import zero_residual_output
+
+        zero_residual_output(model)
+        episode_steps = gym.spec(env_id).max_episode_steps
+        per_round = max(1, settings.steps // episode_steps)
+        collector = CorrectorCollector(env_id, env_kwargs, residual_scale, seed,
+                                       settings.rounds * per_round, settings.workers)
     inputs: list[np.ndarray] = []
     targets: list[np.ndarray] = []
 
@@ -190,7 +214,8 @@ def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed
             return actor_mean(policy, torch.as_tensor(normalize(obs),
                                                       dtype=torch.float32)).numpy()
 
-    record = {"settings": asdict(settings), "n_envs": n_envs, "seed": seed, "rounds": []}
+    record = {"settings": asdict(settings), "n_envs": n_envs, "seed": seed, "rounds": [],
+              "expert": "baseline" if residual_scale is None else "corrector"}
     rounds = range(settings.rounds)
     if progress:
         from tqdm import tqdm
@@ -198,8 +223,17 @@ def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed
         rounds = tqdm(rounds, desc="imitate", unit="round")
     try:
         for k in rounds:
-            probability = settings.expert_decay ** k
-            data = collector.run(settings.steps, probability, act)
+            if residual_scale is None:
+                probability = settings.expert_decay ** k
+                data = collector.run(settings.steps, probability, act)
+            else:  # the policy flies: its mean on VecNormalize's statistics so far
+                from train.corrector import ActorMean
+
+                probability = 0.0
+                data = collector.run(per_round, ActorMean(
+                    policy, vec_normalize.obs_rms if vec_normalize is not None else None,
+                    vec_normalize.clip_obs if vec_normalize is not None else 10.0,
+                    vec_normalize.epsilon if vec_normalize is not None else 1e-8))
             inputs.append(data["observations"])
             targets.append(data["labels"])
             raw = np.concatenate(inputs)
@@ -213,7 +247,8 @@ def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed
                 "round": k, "expert_probability": probability,
                 "env_steps": data["env_steps"], "samples": len(raw),
                 "episodes_ended": data["episodes_ended"], "terminated": data["terminated"],
-                "loss": loss})
+                "loss": loss, **({"final_error_mean": data["final_error_mean"]}
+                                 if "final_error_mean" in data else {})})
     finally:
         collector.close()
     record["env_steps"] = sum(r["env_steps"] for r in record["rounds"])

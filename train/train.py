@@ -4,7 +4,8 @@
     python -m train --env hopper_envs/ForwardHop-v0 --algo ppo --imitate --critic-warmup 100000
 
 ``--imitate`` clones the baseline into a plain PPO policy before PPO starts
-(``train/imitate.py``).
+(``train/imitate.py``); with ``--residual`` it fits the residual to the labels of a
+corrector of the final error instead (``train/corrector.py``, TailReorient3D).
 
 Hyperparameters come from ``train/hyperparams/<algo>.yml`` keyed by env id (rl-zoo
 format; ``--residual`` takes the scale and overrides of its ``residual:`` table, see
@@ -131,7 +132,9 @@ def parse_args(argv=None) -> Args:
     p.add_argument("--imitate", action="store_true",
                    help="clone the baseline (DAgger, train/imitate.py) into the policy "
                         "before PPO: a plain network that starts as the controller; "
-                        "settings with --hyperparams 'imitate={steps: 100000, rounds: 4}'")
+                        "with --residual, fit the residual to a corrector of the final "
+                        "error (train/corrector.py); settings with --hyperparams "
+                        "'imitate={steps: 100000, rounds: 4}'")
     p.add_argument("--action-repeat", type=int, default=None, metavar="K",
                    help="apply each action for K env steps (the agent acts at the env's "
                         "rate / K; --timesteps and the block's counts are the agent's "
@@ -167,9 +170,15 @@ def parse_args(argv=None) -> Args:
         p.error("--residual-zero-init and --residual-warmup need --residual")
     if args.residual_warmup is not None and (args.residual_warmup < 0 or args.algo != "ppo"):
         p.error(f"--residual-warmup is PPO's and must be >= 0, got {args.residual_warmup}")
-    if args.imitate and (args.residual or args.algo != "ppo"):
-        p.error("--imitate clones the baseline into a plain PPO policy: not with "
-                f"{'--residual' if args.residual else '--algo ' + args.algo}")
+    if args.imitate and args.algo != "ppo":
+        p.error(f"--imitate fits a PPO policy: not with --algo {args.algo}")
+    if args.imitate and args.residual:
+        from train.corrector import terminal_error_key
+
+        try:
+            terminal_error_key(args.env)
+        except ValueError as error:
+            p.error(f"--residual --imitate: {error}")
     if args.critic_warmup is not None and not args.imitate:
         p.error("--critic-warmup needs --imitate (a residual run's is --residual-warmup)")
     if args.action_repeat is not None and args.action_repeat < 1:
@@ -513,7 +522,8 @@ def main(argv=None) -> Path:
         if config.get("imitate") is not None:
             clone(model, venv if normalize is not None else None, args.env, env_kwargs,
                   config["n_envs"], args.seed, ImitationSettings(**config["imitate"]),
-                  run_dir, progress=args.progress_bar)
+                  run_dir, progress=args.progress_bar,
+                  residual_scale=scale if args.residual else None)
         done = 0
     if normalize is not None:  # (EvalCallback checks that the two are wrapped alike)
         eval_venv = VecNormalize(eval_venv, training=False, norm_obs=venv.norm_obs,
