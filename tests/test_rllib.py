@@ -64,12 +64,14 @@ def test_rllib_trains_resumes_and_evaluates(tmp_path):
         first = runs.newest_checkpoint(run)
         assert runs.checkpoint_step(first) == 4096
 
-        # resume to a larger budget: RLlib's state (here its observation filter) goes on
-        config = yaml.safe_load((run / "config.yml").read_text())
-        config["n_timesteps"] = 8192
-        (run / "config.yml").write_text(yaml.safe_dump(config))
-        _train(tmp_path, *flags, "--resume", str(run), "--eval-episodes", "1",
-               "--checkpoint-freq", "4096", "--eval-freq", "4096")
+        # resume to a larger budget: RLlib's state (here its observation filter) goes on;
+        # the new total is the run's, and one its checkpoint has reached is refused
+        done = _train(tmp_path, *flags, "--resume", str(run), "--timesteps", "4096",
+                      check=False)
+        assert done.returncode != 0 and "has 4096 steps already" in done.stderr
+        _train(tmp_path, *flags, "--resume", str(run), "--timesteps", "8192",
+               "--eval-episodes", "1", "--checkpoint-freq", "4096", "--eval-freq", "4096")
+        assert yaml.safe_load((run / "config.yml").read_text())["n_timesteps"] == 8192
         resumed = runs.newest_checkpoint(run)
         assert runs.checkpoint_step(resumed) == 8192
         assert _filter_pushes(resumed) > _filter_pushes(first) + 4096

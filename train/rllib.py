@@ -174,8 +174,8 @@ def connect(ray, address: str | None) -> None:
 
 def main(args, argv) -> Path:
     """``python -m train --engine rllib``: ``args`` are ``train.train.Args``."""
-    from train.train import (LearningCurve, baseline_reference, new_run_folder,
-                             score_episodes)
+    from train.train import (LearningCurve, _set_total_steps, baseline_reference,
+                             new_run_folder, score_episodes)
 
     check_args(args)
     ray = import_ray()
@@ -185,6 +185,13 @@ def main(args, argv) -> Path:
         block = yaml.safe_load((run_dir / "config.yml").read_text())
         seed, runners, per_runner = saved["seed"], saved["num_env_runners"], \
             saved["num_envs_per_runner"]
+        if args.timesteps is not None:  # a new total: the run goes on to it
+            newest = runs.newest_checkpoint(run_dir)
+            have = runs.checkpoint_step(newest) if newest is not None else 0
+            if args.timesteps <= have:
+                raise _fail(f"--resume {run_dir}: --timesteps {args.timesteps}: its newest "
+                            f"checkpoint has {have} steps already")
+            block["n_timesteps"] = int(args.timesteps)
     else:
         block = load_block(args.env, args.residual)
         if args.timesteps is not None:
@@ -211,6 +218,8 @@ def main(args, argv) -> Path:
         run_dir = new_run_folder(args, argv, block, "rllib_ppo",
                                  {**asdict(args), "num_env_runners": runners,
                                   "num_envs_per_runner": per_runner}, engine="rllib")
+    if args.resume and args.timesteps is not None:
+        _set_total_steps(run_dir, block)
     algo = config.build_algo()
     done = 0
     if args.resume:
