@@ -121,6 +121,8 @@ def test_residual_imitate_fits_the_residual_to_the_corrector(tmp_path):
     assert [r["samples"] for r in record["rounds"]] == [100, 200]  # two flights a round
     # round 0 flies the zeroed residual: the baseline itself
     assert all(r["expert_probability"] == 0.0 for r in record["rounds"])
+    assert record["seconds"] == pytest.approx(sum(r["seconds"] for r in record["rounds"]))
+    assert all(r["seconds"] > 0 for r in record["rounds"])
     assert yaml.safe_load((run / "config.yml").read_text())["imitate"]["workers"] == 1
     clone = policies.load_policy(run / "clone")  # a residual policy for eval select
     assert clone is not None

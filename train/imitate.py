@@ -21,8 +21,9 @@ unlike ``--residual``) starts where the controller is, and PPO fine-tunes from t
 
 The cloned model is saved as the run's ``clone/`` (``model.zip``, ``vecnormalize.pkl``),
 a candidate of ``python -m eval select`` beside PPO's checkpoints, and each round's figures
-(episodes, falls, the fit's loss) go to ``imitation.json``. The expert's env steps are not
-counted in PPO's ``num_timesteps``; ``imitation.json`` has them.
+(episodes, falls, the fit's loss, its wall-clock seconds) go to ``imitation.json``. The
+expert's env steps are not counted in PPO's ``num_timesteps``; ``imitation.json`` has
+them.
 
 **A residual** (``--residual --imitate``) already holds the baseline, so it is not fitted to
 the baseline's actions but to the labels of a corrector of the final error
@@ -41,6 +42,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -223,6 +225,7 @@ def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed
         rounds = tqdm(rounds, desc="imitate", unit="round")
     try:
         for k in rounds:
+            started = time.perf_counter()
             if residual_scale is None:
                 probability = settings.expert_decay ** k
                 data = collector.run(settings.steps, probability, act)
@@ -247,11 +250,13 @@ def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed
                 "round": k, "expert_probability": probability,
                 "env_steps": data["env_steps"], "samples": len(raw),
                 "episodes_ended": data["episodes_ended"], "terminated": data["terminated"],
-                "loss": loss, **({"final_error_mean": data["final_error_mean"]}
-                                 if "final_error_mean" in data else {})})
+                "loss": loss, "seconds": time.perf_counter() - started,
+                **({"final_error_mean": data["final_error_mean"]}
+                   if "final_error_mean" in data else {})})
     finally:
         collector.close()
     record["env_steps"] = sum(r["env_steps"] for r in record["rounds"])
+    record["seconds"] = sum(r["seconds"] for r in record["rounds"])
     folder = Path(run_dir) / "clone"
     folder.mkdir(parents=True, exist_ok=True)
     model.save(folder / "model.zip")
