@@ -154,15 +154,36 @@ def test_residual_table_gives_every_env_a_scale_and_its_overrides(monkeypatch):
 
 def test_residual_table_holds_every_shipped_residuals_recipe():
     """``python -m train --residual`` (and zoo's residual config) trains the shipped
-    residual's recipe: each shipped seed's ``config.yml`` is the table's config."""
+    residual's recipe: each shipped seed's ``config.yml`` is the table's config. (The
+    algorithm's own residuals, ``ppo_residual`` and ``sac_residual``; ``dagger_residual``
+    is fitted to a corrector first, ``--imitate``, and its ``command.txt`` is its recipe:
+    ``test_a_dagger_residual_is_its_commands_recipe``.)"""
     import yaml
 
-    configs = sorted(ROOT.glob("eval/policies/*/*_residual/seed_*/config.yml"))
+    configs = sorted(p for algo in ("ppo", "sac") for p in
+                     ROOT.glob(f"eval/policies/*/{algo}_residual/seed_*/config.yml"))
     assert configs
     for path in configs:
         env, algo = path.parts[-4], path.parts[-3].split("_")[0]
         assert yaml.safe_load(path.read_text()) == \
             load_hyperparams(algo, f"hopper_envs/{env}", residual=True), path
+
+
+def test_a_dagger_residual_is_its_commands_recipe():
+    """Each shipped ``dagger_residual`` seed was trained by ``--residual --imitate`` with
+    the residual table's recipe plus the ``imitate`` settings of its command."""
+    import yaml
+
+    folders = sorted(ROOT.glob("eval/policies/*/dagger_residual/seed_*"))
+    for folder in folders:
+        env = folder.parts[-3]
+        command = (folder / "command.txt").read_text()
+        assert "--residual" in command and "--imitate" in command, folder
+        config = yaml.safe_load((folder / "config.yml").read_text())
+        assert config.pop("imitate")["rounds"] >= 1
+        block = load_hyperparams("ppo", f"hopper_envs/{env}", residual=True)
+        assert config.pop("n_timesteps") >= 1 and block.pop("n_timesteps")
+        assert config == block, folder
 
 
 def test_recipe_keys_reach_zoo_as_its_wrappers_and_callbacks(monkeypatch):

@@ -1,0 +1,30 @@
+env: hopper_envs/TailReorient3D-v0
+algo: ppo
+residual: true
+seed: 0
+timesteps: 100000
+n_envs: null
+n_steps: null
+batch_size: null
+resume: null
+log_dir: runs
+run_name: TR3D_res_corr__0
+checkpoint_freq: 25000
+eval_freq: 25000
+eval_episodes: 20
+keep_checkpoints: 10
+progress_bar: false
+verbose: 0
+threads: 1
+vec: null
+residual_zero_init: false
+residual_warmup: null
+imitate: true
+critic_warmup: null
+action_repeat: null
+hyperparams:
+- 'imitate={rounds: 8, steps: 7500, epochs: 30, batch_size: 256, workers: 2}'
+engine: sb3
+num_env_runners: null
+num_envs_per_runner: null
+address: null

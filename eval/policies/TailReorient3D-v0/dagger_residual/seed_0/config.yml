@@ -1,0 +1,25 @@
+policy: MlpPolicy
+n_envs: 8
+n_timesteps: 100000
+normalize: dict(norm_obs=True, norm_reward=True)
+n_steps: 256
+batch_size: 256
+n_epochs: 10
+gamma: 0.995
+gae_lambda: 0.95
+learning_rate: 0.0003
+clip_range: 0.2
+ent_coef: 0.0
+vf_coef: 0.5
+max_grad_norm: 0.5
+policy_kwargs: dict(log_std_init=-2.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))
+env_kwargs: {}
+residual_scale: 0.05
+imitate:
+  rounds: 8
+  steps: 7500
+  epochs: 30
+  batch_size: 256
+  learning_rate: 0.001
+  expert_decay: 0.5
+  workers: 2
