@@ -75,7 +75,15 @@ def test_labels_are_relative_to_the_policy_that_flew(flight):
 
 
 def test_collector_labels_do_not_depend_on_the_workers():
-    one = CorrectorCollector(ENV, {}, SCALE, seed=4, episodes=2, workers=1)
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:  # the training process keeps its --threads
+        one = CorrectorCollector(ENV, {}, SCALE, seed=4, episodes=2, workers=1)
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(threads)
     two = CorrectorCollector(ENV, {}, SCALE, seed=4, episodes=2, workers=2)
     try:
         a, b = one.run(2, None), two.run(2, None)

@@ -195,8 +195,9 @@ def training_seeds(seed: int, count: int) -> np.ndarray:
 _WORKER: dict = {}
 
 
-def _worker_init(env_id: str, env_kwargs: dict) -> None:
-    torch.set_num_threads(1)
+def _worker_init(env_id: str, env_kwargs: dict, threads: int | None = None) -> None:
+    if threads is not None:  # a pool's process (the training process keeps --threads)
+        torch.set_num_threads(threads)
     env = gym.make(env_id, **env_kwargs)
     _WORKER.update(env=env, controller=baselines.make_baseline(env_id, env.unwrapped))
 
@@ -224,7 +225,7 @@ class CorrectorCollector:
         self._pool = None
         if workers > 1:
             context = multiprocessing.get_context("fork")
-            self._pool = context.Pool(workers, _worker_init, (env_id, self.env_kwargs))
+            self._pool = context.Pool(workers, _worker_init, (env_id, self.env_kwargs, 1))
         else:
             _worker_init(env_id, self.env_kwargs)
 
@@ -244,7 +245,7 @@ class CorrectorCollector:
             "labels": (np.concatenate([d.labels for d in kept]) if kept
                        else np.empty((0, width[1]))),
             "episodes_ended": len(done), "terminated": len(done) - len(kept),
-            "env_steps": sum(len(d.observations) for d in done) or len(done),
+            "env_steps": sum(len(d.observations) for d in done),
             "final_error_mean": float(np.mean([d.error for d in done])),
         }
 
