@@ -88,17 +88,19 @@ class LabelledEpisode:
 
 class ActorMean:
     """``act(observation) -> learned residual``: an SB3 actor's mean on the observation
-    normalised as ``VecNormalize`` does (``obs_rms`` None for none), clipped to [-1, 1]
-    as ``predict`` clips it; float32 ``(act_dim,)``."""
+    normalised as ``vec_normalize`` (None for none) normalises it now, clipped to [-1, 1]
+    as ``predict`` clips it; float32 ``(act_dim,)``. It keeps copies of the statistics,
+    not the ``VecNormalize`` (which holds its envs), so it pickles to the workers."""
 
-    def __init__(self, policy, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8):
+    def __init__(self, policy, vec_normalize=None):
         from train.imitate import actor_mean
 
         self._mean = actor_mean
         self.policy = policy
-        self.obs_rms = None if obs_rms is None else (obs_rms.mean.copy(),
-                                                     np.sqrt(obs_rms.var + epsilon))
-        self.clip_obs = clip_obs
+        self.obs_rms = None if vec_normalize is None else (
+            vec_normalize.obs_rms.mean.copy(),
+            np.sqrt(vec_normalize.obs_rms.var + vec_normalize.epsilon))
+        self.clip_obs = None if vec_normalize is None else vec_normalize.clip_obs
 
     def __call__(self, observation: np.ndarray) -> np.ndarray:
         x = np.asarray(observation, dtype=np.float64)

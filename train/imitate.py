@@ -197,7 +197,6 @@ def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed
         collector = Collector(env_id, env_kwargs, n_envs, seed, np.random.default_rng(seed))
     else:
         from train.corrector import CorrectorCollector
-
         from train.train import zero_residual_output
 
         zero_residual_output(model)
@@ -233,10 +232,7 @@ def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed
                 from train.corrector import ActorMean
 
                 probability = 0.0
-                data = collector.run(per_round, ActorMean(
-                    policy, vec_normalize.obs_rms if vec_normalize is not None else None,
-                    vec_normalize.clip_obs if vec_normalize is not None else 10.0,
-                    vec_normalize.epsilon if vec_normalize is not None else 1e-8))
+                data = collector.run(per_round, ActorMean(policy, vec_normalize))
             inputs.append(data["observations"])
             targets.append(data["labels"])
             raw = np.concatenate(inputs)
