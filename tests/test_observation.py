@@ -48,6 +48,16 @@ def test_a_missing_or_unknown_field_is_an_error():
         LAYOUT.build(height=0.1, joints=[0, 0], flag=0.0, rates=[0, 0], command=0, extra=1)
 
 
+def test_a_layout_gives_the_indices_of_named_fields_in_the_order_named():
+    assert LAYOUT.indices("rates", "height") == (4, 5, 0)
+    assert LAYOUT.indices("joints") == (LAYOUT.structure["hip"], LAYOUT.structure["slide"])
+    assert LAYOUT.indices() == ()
+    # entries are not fields; the error lists the fields
+    with pytest.raises(ValueError, match="no observation field 'hip', 'speed'; fields: "
+                                         "height, joints, flag, rates, command"):
+        LAYOUT.indices("height", "hip", "speed")
+
+
 @pytest.mark.parametrize("fields, match", [
     ((("a", "m"), ("a", "m")), "repeat"),
     ((("a", "m"), ObsField("v", "m", ("a", "b"))), "repeat"),

@@ -300,3 +300,51 @@ def test_the_action_cost_takes_the_policys_action_from_the_training_reward_alone
            "--timesteps", "1024", "--hyperparams", "action_cost=0.1")
     config = yaml.safe_load((tmp_path / "cost" / "config.yml").read_text())
     assert config["action_cost"] == 0.1
+
+
+def test_drop_observations_leaves_the_named_fields_out_of_the_policys_input(tmp_path):
+    # the recipe key builds the policy on the observation without the fields: the trained
+    # policy's action does not move with them, and does with the others; the env's
+    # observation is whole
+    import torch
+
+    from train.features import ObservationSubset
+    from train.train import policy_arguments
+
+    _train(tmp_path, "--algo", "ppo", "--seed", "0", "--run-name", "drop",
+           "--timesteps", "1024", "--hyperparams",
+           "drop_observations=[tail_angle, apex_estimate]")
+    run = tmp_path / "drop"
+    assert yaml.safe_load((run / "config.yml").read_text())["drop_observations"] == \
+        ["tail_angle", "apex_estimate"]
+    policy = policies.LearnedPolicy(ENV, run / "final")
+    extractor = policy.loaded.model.policy.pi_features_extractor
+    assert isinstance(extractor, ObservationSubset) and extractor.drop == (4, 7)
+    env = policy.make_env()
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (9,)
+    base = policy.loaded.model.policy.predict(obs, deterministic=True)[0]
+    for index, moves in ((4, False), (7, False), (0, True), (5, True)):
+        moved = obs.copy()
+        moved[index] += 0.5
+        action = policy.loaded.model.policy.predict(moved, deterministic=True)[0]
+        assert (not np.array_equal(action, base)) is moves, index
+    assert torch.equal(extractor(torch.arange(9.0)[None]),
+                       torch.tensor([[0.0, 1, 2, 3, 5, 6, 8]]))
+    # refused before the run folder exists: a field the env lacks, a clash with the
+    # block's own extractor, bad indices
+    cmd = [sys.executable, "-m", "train", "--env", ENV, "--algo", "ppo", "--log-dir",
+           str(tmp_path), "--run-name", "bad", "--hyperparams", "drop_observations=[tail]"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert done.returncode != 0 and not (tmp_path / "bad").exists()
+    assert "drop_observations=['tail']: no observation field 'tail'; fields: torso_height" \
+        in done.stderr
+    with pytest.raises(ValueError, match="names its own features_extractor_class"):
+        policy_arguments({"policy_kwargs": "dict(features_extractor_class=None)",
+                          "drop_observations": ["tail_angle"]}, ENV)
+    space = env.observation_space
+    for drop, match in (([9], "in \\[0, 9\\)"), ([1, 1], "distinct"),
+                        (list(range(9)), "leaves nothing")):
+        with pytest.raises(ValueError, match=match):
+            ObservationSubset(space, drop)

@@ -48,11 +48,12 @@ from train import policies, runs, zoo
 #: (``residual_scale``: the scale of a residual run, recorded with its block)
 #: (``residual_zero_init``, ``residual_warmup_steps``, ``critic_warmup_steps``: see
 #: ``zero_residual_output`` and ``CriticWarmup``; ``imitate``: ``train.imitate``;
-#: ``action_repeat``: ``hopper_envs.wrappers.ActionRepeat``)
+#: ``action_repeat``: ``hopper_envs.wrappers.ActionRepeat``; ``drop_observations``:
+#: ``policy_arguments``)
 _NON_ALGO_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "residual_scale",
                   "env_kwargs", "policy_kwargs", "residual_zero_init",
                   "residual_warmup_steps", "critic_warmup_steps", "imitate",
-                  "action_repeat", "action_cost")
+                  "action_repeat", "action_cost", "drop_observations")
 #: constructor arguments that rl-zoo lets a yml give as a schedule, ``lin_<value>``
 SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
 #: seed of the evaluations during training: the first validation seed (model selection's
@@ -220,9 +221,10 @@ def load_hyperparams(algo: str, env_id: str, residual: bool = False) -> dict:
 def parse_overrides(items: list[str], block: dict, algo_cls=None) -> dict:
     """``KEY=VALUE`` strings as a mapping (each value read as YAML); ``ValueError`` naming
     an item without ``=`` or a key that is neither the block's, nor ``action_cost``
-    (``train.vec_env.ActionCost``), nor (with ``algo_cls``) a constructor argument of the
-    algorithm (``target_kl`` of PPO, say)."""
-    known = set(block) | {"action_cost"}  # (training's own key: ActionCost)
+    (``train.vec_env.ActionCost``) or ``drop_observations`` (``policy_arguments``), nor
+    (with ``algo_cls``) a constructor argument of the algorithm (``target_kl`` of PPO,
+    say)."""
+    known = set(block) | {"action_cost", "drop_observations"}  # (training's own keys)
     if algo_cls is not None:
         known |= set(inspect.signature(algo_cls).parameters) - {"self", "env", "policy"}
     out = {}
@@ -362,6 +364,31 @@ def _expression(text) -> dict:
     return eval(text, {"__builtins__": {}}, {"dict": dict})  # noqa: S307 (trusted yml)
 
 
+def policy_arguments(config: dict, env_id: str) -> dict:
+    """The policy's keyword arguments of a recipe: its ``policy_kwargs``, and for
+    ``drop_observations`` (a list of the env's observation fields) a features extractor
+    that leaves those fields out of the policy's input (``train.features``).
+    ``ValueError`` names a field the env's observation does not have."""
+    kwargs = _expression(config.get("policy_kwargs", "dict()"))
+    fields = config.get("drop_observations")
+    if not fields:
+        return kwargs
+    from train.features import ObservationSubset
+
+    fields = [fields] if isinstance(fields, str) else list(fields)
+    if "features_extractor_class" in kwargs:
+        raise ValueError(f"drop_observations={fields}: policy_kwargs names its own "
+                         "features_extractor_class")
+    layout = gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point) \
+        .observation_layout
+    try:
+        drop = layout.indices(*fields)
+    except ValueError as error:
+        raise ValueError(f"drop_observations={fields}: {error} ({env_id})") from None
+    return {**kwargs, "features_extractor_class": ObservationSubset,
+            "features_extractor_kwargs": {"drop": list(drop)}}
+
+
 def _resume_error(run_dir: Path, what: str) -> SystemExit:
     """The one-line exit of a ``--resume RUN`` that cannot be resumed."""
     return SystemExit(f"python -m train: error: --resume {run_dir}: {what}")
@@ -467,6 +494,7 @@ def main(argv=None) -> Path:
                 raise SystemExit(f"python -m train: error: --hyperparams: {error}") from None
         try:  # (read before the run folder exists: a bad schedule writes nothing)
             algo_kwargs = algo_arguments(config)
+            policy_kwargs = policy_arguments(config, args.env)
         except ValueError as error:
             raise SystemExit(f"python -m train: error: {error}") from None
         try:
@@ -515,7 +543,7 @@ def main(argv=None) -> Path:
             venv = VecNormalize(venv, **normalize)
         model = algo_cls(config["policy"], venv, seed=args.seed, device="cpu",
                          verbose=args.verbose, tensorboard_log=str(run_dir / "tb"),
-                         policy_kwargs=_expression(config.get("policy_kwargs", "dict()")),
+                         policy_kwargs=policy_kwargs,
                          **algo_kwargs)
         if config.get("residual_zero_init"):
             zero_residual_output(model)

@@ -99,6 +99,16 @@ class ObservationLayout:
         self.build = namespace["build"]
         self.build.__doc__ = "The observation from its fields, by name: " + parameters
 
+    def indices(self, *fields: str) -> tuple[int, ...]:
+        """The observation indices of the named fields (a vector field's every entry), in
+        the order named; ``ValueError`` names a field the layout does not have."""
+        by_name = {f.name: f.entries or (f.name,) for f in self.fields}
+        unknown = [name for name in fields if name not in by_name]
+        if unknown:
+            raise ValueError(f"no observation field {', '.join(map(repr, unknown))}; "
+                             f"fields: {', '.join(by_name)}")
+        return tuple(self.structure[entry] for name in fields for entry in by_name[name])
+
     def __len__(self) -> int:
         return len(self.names)
 
