@@ -171,8 +171,12 @@ def test_residual_table_holds_every_shipped_residuals_recipe():
 
 def test_a_dagger_residual_is_its_commands_recipe():
     """Each shipped ``dagger_residual`` seed was trained by ``--residual --imitate`` with
-    the residual table's recipe plus the ``imitate`` settings of its command."""
+    the residual table's recipe plus the ``imitate`` settings and the
+    ``drop_observations`` of its command, and its policy leaves those fields out."""
     import yaml
+    from stable_baselines3 import PPO
+
+    from train.features import ObservationSubset
 
     folders = sorted(ROOT.glob("eval/policies/*/dagger_residual/seed_*"))
     for folder in folders:
@@ -181,6 +185,15 @@ def test_a_dagger_residual_is_its_commands_recipe():
         assert "--residual" in command and "--imitate" in command, folder
         config = yaml.safe_load((folder / "config.yml").read_text())
         assert config.pop("imitate")["rounds"] >= 1
+        dropped = config.pop("drop_observations", None)
+        extractor = PPO.load(folder / "model.zip", device="cpu").policy.pi_features_extractor
+        if dropped is None:
+            assert not isinstance(extractor, ObservationSubset), folder
+        else:
+            assert f"drop_observations=[{', '.join(dropped)}]" in command, folder
+            layout = gym.envs.registration.load_env_creator(
+                gym.spec(f"hopper_envs/{env}").entry_point).observation_layout
+            assert extractor.drop == layout.indices(*dropped), folder
         block = load_hyperparams("ppo", f"hopper_envs/{env}", residual=True)
         assert config.pop("n_timesteps") >= 1 and block.pop("n_timesteps")
         assert config == block, folder

@@ -23,3 +23,5 @@ imitate:
   learning_rate: 0.001
   expert_decay: 0.5
   workers: 2
+drop_observations:
+- body_rotation

@@ -8,7 +8,7 @@ n_steps: null
 batch_size: null
 resume: null
 log_dir: runs
-run_name: TR3D_res_corr__1
+run_name: TR3D_res_corr_norot__1
 checkpoint_freq: 25000
 eval_freq: 25000
 eval_episodes: 20
@@ -24,6 +24,7 @@ critic_warmup: null
 action_repeat: null
 hyperparams:
 - 'imitate={rounds: 8, steps: 7500, epochs: 30, batch_size: 256, workers: 2}'
+- drop_observations=[body_rotation]
 engine: sb3
 num_env_runners: null
 num_envs_per_runner: null
