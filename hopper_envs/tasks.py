@@ -95,6 +95,11 @@ class TaskSpec:
         return load_reference(self.baseline)(env)
 
     @property
+    def observation_layout(self):
+        """The env's ``ObservationLayout`` (its class's; imports the env module)."""
+        return load_reference(self.entry_point).observation_layout
+
+    @property
     def episode_metrics(self) -> Callable[[list[dict], bool], dict[str, float]]:
         """The episode-metric function (see ``metrics``)."""
         return load_reference(self.metrics)

@@ -15,6 +15,7 @@ import hopper_envs
 from baselines import make_baseline
 from baselines.residual import BaselineResidual
 from hopper_envs.envs.vertical_hop import VerticalHopEnv
+from hopper_envs.tasks import task
 
 pytest.importorskip("rl_zoo3")
 from rl_zoo3.exp_manager import ExperimentManager  # noqa: E402
@@ -191,8 +192,7 @@ def test_a_dagger_residual_is_its_commands_recipe():
             assert not isinstance(extractor, ObservationSubset), folder
         else:
             assert f"drop_observations=[{', '.join(dropped)}]" in command, folder
-            layout = gym.envs.registration.load_env_creator(
-                gym.spec(f"hopper_envs/{env}").entry_point).observation_layout
+            layout = task(f"hopper_envs/{env}").observation_layout
             assert extractor.drop == layout.indices(*dropped), folder
         block = load_hyperparams("ppo", f"hopper_envs/{env}", residual=True)
         assert config.pop("n_timesteps") >= 1 and block.pop("n_timesteps")

@@ -25,14 +25,14 @@ class ObservationSubset(BaseFeaturesExtractor):
     """
 
     def __init__(self, observation_space: gym.spaces.Box, drop=()):
-        size = int(observation_space.shape[0]) if len(observation_space.shape) == 1 else None
-        if size is None:
+        if len(observation_space.shape) != 1:
             raise ValueError(f"observation_space={observation_space}: not 1-D")
+        size = int(observation_space.shape[0])
         drop = [int(i) for i in drop]
-        bad = [i for i in drop if not 0 <= i < size]
-        if bad or len(set(drop)) != len(drop):
+        dropped = set(drop)
+        if len(dropped) != len(drop) or not dropped <= set(range(size)):
             raise ValueError(f"drop={drop}: indices must be distinct and in [0, {size})")
-        keep = [i for i in range(size) if i not in set(drop)]
+        keep = [i for i in range(size) if i not in dropped]
         if not keep:
             raise ValueError(f"drop={drop}: leaves nothing of the {size} entries")
         super().__init__(observation_space, features_dim=len(keep))

@@ -40,6 +40,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from hopper_envs.protocol import check_seeds, first_seed
 from hopper_envs.rollout import command_grid, run_seeded, summarize
+from hopper_envs.tasks import task
 from train.imitate import ImitationSettings, actor_parameters, clone
 from train.vec_env import VEC_KINDS, ActionCost, default_vec, has_native, make_venv
 from train import policies, runs, zoo
@@ -379,10 +380,8 @@ def policy_arguments(config: dict, env_id: str) -> dict:
     if "features_extractor_class" in kwargs:
         raise ValueError(f"drop_observations={fields}: policy_kwargs names its own "
                          "features_extractor_class")
-    layout = gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point) \
-        .observation_layout
     try:
-        drop = layout.indices(*fields)
+        drop = task(env_id).observation_layout.indices(*fields)
     except ValueError as error:
         raise ValueError(f"drop_observations={fields}: {error} ({env_id})") from None
     return {**kwargs, "features_extractor_class": ObservationSubset,
