@@ -19,7 +19,6 @@ then reports the median seed and the spread.
 from __future__ import annotations
 
 import argparse
-import filecmp
 import json
 import sys
 import time
@@ -46,7 +45,7 @@ def candidates(run_dir: Path) -> list[tuple[str, Path]]:
         out.append(("clone", run_dir / "clone"))
     final = run_dir / "final" / "model.zip"
     out += [(c.name, c) for c in runs.complete_checkpoints(run_dir)  # less final's copy
-            if not (final.is_file() and filecmp.cmp(c / "model.zip", final, shallow=False))]
+            if not (final.is_file() and runs.same_model(c / "model.zip", final))]
     if not out and (run_dir / "model.zip").is_file():  # a shipped run folder
         out.append(("shipped", run_dir))
     return out
@@ -70,8 +69,8 @@ def candidate_step(run_dir: Path, name: str) -> int | None:
             means = data["results"].mean(axis=1)
             return int(data["timesteps"][int(np.argmax(means))]) if len(means) else None
     newest = runs.newest_checkpoint(run_dir)
-    if name == "final" and newest is not None and filecmp.cmp(
-            newest / "model.zip", run_dir / "final" / "model.zip", shallow=False):
+    if name == "final" and newest is not None and runs.same_model(
+            newest / "model.zip", run_dir / "final" / "model.zip"):
         return runs.checkpoint_step(newest)
     return None
 

@@ -182,3 +182,25 @@ def test_ship_seeds_and_report_the_median_seed(two_runs, tmp_path, monkeypatch):
     assert summary["apex_error_m"] == each[median]["apex_error_m"]
     assert summary["seeds"][other]["apex_error_m"] == each[other]["apex_error_m"]
     assert "median of 2 training seeds" in format_table([(ENV, "ppo_scratch", summary)])
+
+
+def test_same_model_compares_the_archives_files_not_their_timestamps(tmp_path):
+    import zipfile
+
+    from train import runs
+
+    def archive(name, when, data):
+        with zipfile.ZipFile(tmp_path / name, "w") as out:
+            for member, payload in data.items():
+                out.writestr(zipfile.ZipInfo(member, date_time=when), payload)
+        return tmp_path / name
+
+    files = {"data": b'{"n_steps": 8}', "policy.pth": b"\x00\x01"}
+    first = archive("a.zip", (2026, 1, 1, 0, 0, 0), files)
+    later = archive("b.zip", (2026, 1, 1, 0, 0, 2), files)  # one save, two seconds on
+    assert first.read_bytes() != later.read_bytes()
+    assert runs.same_model(first, later)
+    assert not runs.same_model(first, archive("c.zip", (2026, 1, 1, 0, 0, 0),
+                                              {**files, "policy.pth": b"\x00\x02"}))
+    assert not runs.same_model(first, archive("d.zip", (2026, 1, 1, 0, 0, 0),
+                                              {"data": files["data"]}))

@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import zipfile
 from pathlib import Path
 from typing import Callable
 
@@ -57,6 +58,18 @@ def write_checkpoint_with(folder: Path, step: int, save: Callable[[Path], None])
     shutil.rmtree(final, ignore_errors=True)
     os.replace(tmp, final)
     return final
+
+
+def same_model(a: Path, b: Path) -> bool:
+    """Whether the model archives ``a`` and ``b`` hold the same files, byte for byte.
+
+    Two saves of one model differ in the archive's own bytes: a zip entry keeps the time it
+    was written (to 2 s), so the final model and the checkpoint written beside it compare
+    unequal as files whenever the clock crosses such a boundary between the two saves."""
+    with zipfile.ZipFile(a) as first, zipfile.ZipFile(b) as second:
+        names = sorted(first.namelist())
+        return names == sorted(second.namelist()) and all(
+            first.read(name) == second.read(name) for name in names)
 
 
 def checkpoint_step(checkpoint: Path) -> int:
