@@ -93,6 +93,9 @@ def test_resume_goes_on_to_a_new_total_and_refuses_another_recipe(tmp_path):
     meta = json.loads((run / "run.json").read_text())
     assert meta["n_timesteps"] == total
     assert [s["steps"] for s in meta["training_time"]] == [[0, first], [first, total]]
+    commands = (run / "command.txt").read_text().splitlines()  # the run's, then the resume's
+    assert len(commands) == 2 and "--resume" not in commands[0]
+    assert f"--resume {run} --timesteps {total}" in commands[1]
 
 
 def test_resume_refuses_a_run_of_another_algorithm(tmp_path):

@@ -4,7 +4,7 @@ A run folder holds::
 
     run.json            what eval needs: env id, env kwargs, algo, residual and scale
     config.yml          the hyperparameters used;  args.yml  the CLI arguments
-    command.txt         the exact command line
+    command.txt         the exact command line (each --resume adds its own line)
     checkpoints/step_<N>/{model.zip, vecnormalize.pkl[, replay_buffer.pkl], COMPLETE}
     best/{model.zip, vecnormalize.pkl}   final/{model.zip, vecnormalize.pkl}
     learning_curve.json task metrics on the same evaluation episodes through training

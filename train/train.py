@@ -261,8 +261,7 @@ def new_run_folder(args, argv, config: dict, tag: str, saved_args: dict,
     run_dir.mkdir(parents=True, exist_ok=False)
     (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
     (run_dir / "args.yml").write_text(yaml.safe_dump(saved_args, sort_keys=False))
-    (run_dir / "command.txt").write_text(
-        "python -m train " + shlex.join(sys.argv[1:] if argv is None else argv) + "\n")
+    (run_dir / "command.txt").write_text(command_line(argv))
     (run_dir / "run.json").write_text(json.dumps({
         "env_id": args.env, "algo": args.algo, **({"engine": engine} if engine else {}),
         "residual": args.residual,
@@ -273,6 +272,11 @@ def new_run_folder(args, argv, config: dict, tag: str, saved_args: dict,
         "n_timesteps": config["n_timesteps"],
     }, indent=2) + "\n")
     return run_dir
+
+
+def command_line(argv) -> str:
+    """The command of this training run (``argv``, or the process's own), one line."""
+    return "python -m train " + shlex.join(sys.argv[1:] if argv is None else argv) + "\n"
 
 
 #: the flags that set a key of a run's ``config.yml``: flag -> (``Args`` field, key). The
@@ -537,6 +541,8 @@ def main(argv=None) -> Path:
                 raise _resume_error(run_dir, f"--timesteps {args.timesteps}: its newest "
                                              f"checkpoint has {done} steps already")
             _set_total_steps(run_dir, config)
+        with open(run_dir / "command.txt", "a") as commands:  # a segment's own command
+            commands.write(command_line(argv))
     else:
         if normalize is not None:
             venv = VecNormalize(venv, **normalize)
