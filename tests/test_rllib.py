@@ -72,6 +72,8 @@ def test_rllib_trains_resumes_and_evaluates(tmp_path):
         _train(tmp_path, *flags, "--resume", str(run), "--timesteps", "8192",
                "--eval-episodes", "1", "--checkpoint-freq", "4096", "--eval-freq", "4096")
         assert yaml.safe_load((run / "config.yml").read_text())["n_timesteps"] == 8192
+        commands = (run / "command.txt").read_text().splitlines()  # the refused one adds none
+        assert len(commands) == 2 and f"--resume {run} --timesteps 8192" in commands[1]
         resumed = runs.newest_checkpoint(run)
         assert runs.checkpoint_step(resumed) == 8192
         assert _filter_pushes(resumed) > _filter_pushes(first) + 4096
