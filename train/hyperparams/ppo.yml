@@ -106,10 +106,12 @@ residual:
   hopper_envs/FrontFlip-v0: {scale: 0.1, n_envs: 64, n_steps: 256,
                              env_kwargs: {fall_penalty: 50.0}}
   hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
-  # 16 native envs, a zero residual, a critic warm-up and a lower learning rate: "Residual
-  # RL on the perturbed biped: what was tried" in the README.
+  # 64 native envs x 64 steps in minibatches of 1024, a 4 s horizon (0.999 at 250 Hz), a
+  # learning rate decaying linearly from 1e-4 to 0, a zero residual and a critic warm-up:
+  # "Residual RL on the perturbed biped: what was tried" in the README.
   hopper_envs/BipedWalkHZDPerturbed-v0:
-    {scale: 0.2, n_envs: 16, n_steps: 256, n_timesteps: 1000000, learning_rate: 0.0001,
-     residual_zero_init: true, residual_warmup_steps: 50000}
+    {scale: 0.2, n_envs: 64, n_steps: 64, batch_size: 1024, n_timesteps: 1000000,
+     gamma: 0.999, learning_rate: lin_0.0001, residual_zero_init: true,
+     residual_warmup_steps: 50000}
   # The baseline ends about 1 degree off, the residual fine-tunes (0.05 = 0.12 rad of tail).
   hopper_envs/TailReorient3D-v0: {scale: 0.05}
