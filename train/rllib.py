@@ -175,7 +175,7 @@ def connect(ray, address: str | None) -> None:
 def main(args, argv) -> Path:
     """``python -m train --engine rllib``: ``args`` are ``train.train.Args``."""
     from train.train import (LearningCurve, _set_total_steps, baseline_reference,
-                             command_line, new_run_folder, score_episodes)
+                             new_run_folder, record_resume, score_episodes)
 
     check_args(args)
     ray = import_ray()
@@ -228,8 +228,7 @@ def main(args, argv) -> Path:
             raise _fail(f"--resume {run_dir}: no complete checkpoint to resume from")
         algo.restore_from_path(str(checkpoint.resolve()))
         done = runs.checkpoint_step(checkpoint)
-        with open(run_dir / "command.txt", "a") as commands:  # a segment's own command
-            commands.write(command_line(argv))
+        record_resume(run_dir, argv)
 
     curve = LearningCurve(run_dir / "learning_curve.json", args.env)
     env_kwargs = block.get("env_kwargs") or {}

@@ -279,6 +279,12 @@ def command_line(argv) -> str:
     return "python -m train " + shlex.join(sys.argv[1:] if argv is None else argv) + "\n"
 
 
+def record_resume(run_dir: Path, argv) -> None:
+    """Add a resumed segment's command line to the run's ``command.txt`` (any engine's)."""
+    with open(run_dir / "command.txt", "a") as commands:
+        commands.write(command_line(argv))
+
+
 #: the flags that set a key of a run's ``config.yml``: flag -> (``Args`` field, key). The
 #: layout flags go in before ``--hyperparams`` (which may override them), the others after.
 _LAYOUT_FLAGS = {"--n-envs": ("n_envs", "n_envs"), "--n-steps": ("n_steps", "n_steps"),
@@ -541,8 +547,7 @@ def main(argv=None) -> Path:
                 raise _resume_error(run_dir, f"--timesteps {args.timesteps}: its newest "
                                              f"checkpoint has {done} steps already")
             _set_total_steps(run_dir, config)
-        with open(run_dir / "command.txt", "a") as commands:  # a segment's own command
-            commands.write(command_line(argv))
+        record_resume(run_dir, argv)
     else:
         if normalize is not None:
             venv = VecNormalize(venv, **normalize)
