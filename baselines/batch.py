@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hopper_envs.envs.vector import stack, with_rows
+from hopper_envs.envs.vector import RowWriter, stack
 from hopper_envs.tasks import load_reference, task
 
 
@@ -63,6 +63,7 @@ class BatchController:
         controller.reset()
         self._fresh = controller.batch_state()
         controller.set_batch_state(stack([self._fresh] * self.num_envs))
+        self._write_rows = RowWriter(controller.batch_state())
 
     def reset(self, mask=None) -> None:
         """Forget the episode state of the rows of ``mask`` (``(num_envs,)`` bools; all
@@ -71,8 +72,8 @@ class BatchController:
                else np.flatnonzero(np.asarray(mask, dtype=bool)))
         if len(ids):
             c = self.controller
-            c.set_batch_state(with_rows(c.batch_state(), ids.tolist(),
-                                        [self._fresh] * len(ids)))
+            c.set_batch_state(self._write_rows(c.batch_state(), ids.tolist(),
+                                               [self._fresh] * len(ids)))
 
     def act(self, view) -> np.ndarray:
         """The ``(num_envs, nu)`` normalised actions for the batch view's current state.

@@ -4,12 +4,16 @@ adapter's same-step reset."""
 
 from __future__ import annotations
 
+import collections
+import copy
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import hopper_envs  # noqa: F401
-from hopper_envs.envs.vector import BatchedVectorEnv
+from hopper_envs.envs.vector import BatchedVectorEnv, RowWriter, stack, with_rows
 from hopper_envs.tasks import TASKS
 
 NATIVE = [spec.env_id for spec in TASKS.values() if spec.vector_entry_point]
@@ -207,6 +211,41 @@ def test_reset_mask_resets_only_those_sub_envs():
     assert not np.array_equal(again[1], obs[1])
     assert venv.batch.bind("time")[1] == 0.0 and venv.batch.bind("time")[0] > 0.0
     venv.close()
+
+
+@dataclasses.dataclass
+class _Tracker:
+    phase: str = "flight"
+    count: int = 0
+    apex: float = float("nan")
+
+
+def test_a_row_writer_sets_rows_of_copies_and_keeps_the_structure():
+    """``RowWriter`` (the task state's rows at a reset): dicts, named tuples, dataclasses
+    (with an attribute that is not a field) and string, int, float and vector leaves; the
+    rows named take the single-env values, the others and the input stay as they were."""
+    pair = collections.namedtuple("pair", "x v")
+    singles = [{"command": {"speed": 0.1 * i}, "hops": _Tracker(count=i),
+                "state": pair(float(i), np.array([i, -i], dtype=float))} for i in range(4)]
+    for t in (s["hops"] for s in singles):
+        t.extra = "kept"
+    stacked = stack(singles)
+    before = copy.deepcopy(stacked)
+    fresh = [{"command": {"speed": 9.0}, "hops": _Tracker(phase="thrust", count=7, apex=0.5),
+              "state": pair(-1.0, np.array([5.0, 6.0]))}] * 2
+    out = RowWriter(stacked)(stacked, [1, 3], fresh)
+    assert out["hops"].extra == "kept" and isinstance(out["state"], pair)
+    assert out["command"]["speed"].tolist() == [0.0, 9.0, 0.2, 9.0]
+    assert out["hops"].phase.tolist() == ["flight", "thrust", "flight", "thrust"]
+    assert out["hops"].count.tolist() == [0, 7, 2, 7] and out["hops"].count.dtype == int
+    assert _same(out["hops"].apex, [np.nan, 0.5, np.nan, 0.5])
+    assert out["state"].v.tolist() == [[0, 0], [5, 6], [2, -2], [5, 6]]
+    # the input is unchanged: its arrays were copied, not written
+    assert _same(stacked["command"]["speed"], before["command"]["speed"])
+    assert stacked["hops"].count.tolist() == [0, 1, 2, 3]
+    assert stacked["state"].v.tolist() == before["state"].v.tolist()
+    assert out["state"].v is not stacked["state"].v
+    assert with_rows(stacked, [1, 3], fresh)["hops"].count.tolist() == [0, 7, 2, 7]
 
 
 def test_sb3_adapter_resets_in_the_same_step_with_the_terminal_observation():

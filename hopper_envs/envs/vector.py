@@ -49,6 +49,8 @@ _STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_
                  "xfrc_applied")
 #: the inputs a looped sub-env's single env sets before the physics (controls, pushes)
 _INPUT_FIELDS = ("ctrl", "qfrc_applied", "xfrc_applied")
+#: a reset of at most this many sub-envs runs their forward one call each
+_FORWARD_ONE_BY_ONE = 4
 _BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
 
@@ -115,6 +117,7 @@ class BatchedVectorEnv(VectorEnv):
         else:
             self._view = first._batch_view(self._bound, self.batch, self.envs)
             self._view._set_batch_state(stack([e._batch_state() for e in self.envs]))
+            self._write_rows = RowWriter(self._view._batch_state())
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float64)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
@@ -201,12 +204,18 @@ class BatchedVectorEnv(VectorEnv):
             for name in _STATE_FIELDS:
                 self._bound[name][i] = getattr(env.data, name)
         if not self.looped:
-            self._view._set_batch_state(with_rows(
+            self._view._set_batch_state(self._write_rows(
                 self._view._batch_state(), ids, [self.envs[i]._batch_state() for i in ids]),
                 ids)
         if self._per_env_models:
             self.batch.set_models([e.model for e in self.envs])
-        self.batch.forward(ids)  # derived fields and sensors, as the single env's mj_forward
+        # derived fields and sensors, as the single env's mj_forward; a few simulations one
+        # call each, since waking the batch's threads costs more than their forward
+        if len(ids) <= _FORWARD_ONE_BY_ONE:
+            for i in ids:
+                self.batch.forward([i])
+        else:
+            self.batch.forward(ids)
         return first
 
     # -- step ----------------------------------------------------------------------------
@@ -239,9 +248,10 @@ class BatchedVectorEnv(VectorEnv):
         if check_fresh:
             late |= fresh & (self._bad_state_warnings() != bad0)
         diverged = stepping & late
-        for sim in np.flatnonzero(diverged):
-            if errors[sim] is None:
-                errors[sim] = self._divergence(int(sim))
+        if diverged.any():
+            for sim in np.flatnonzero(diverged):
+                if errors[sim] is None:
+                    errors[sim] = self._divergence(int(sim))
         failed = errors != None  # noqa: E711 (elementwise on an object array)
 
         view = self._view
@@ -291,7 +301,7 @@ class BatchedVectorEnv(VectorEnv):
         if not np.isfinite(array).all():
             bad = sorted(set(np.flatnonzero(~np.isfinite(array).all(axis=1)).tolist()))
             raise ValueError(f"actions must be finite; sub-envs {bad} are not")
-        return array, np.clip(array, -1.0, 1.0)
+        return array, np.minimum(np.maximum(array, -1.0), 1.0)  # np.clip, but faster
 
     def _step_looped(self, actions: np.ndarray):
         """One step with each sub-env's task logic run by its own single env: the single
@@ -431,27 +441,77 @@ def stack(values: list) -> Any:
 
 def with_rows(container: Any, ids: list[int], values: list) -> Any:
     """``container`` (from ``stack``) with rows ``ids`` set to the single-env ``values``;
-    the arrays are copied, never written in place (the task logic may share them)."""
-    if type(container) is np.ndarray:  # a leaf, the common case, checked first
-        array = container.copy()
-        array[ids] = values
-        return array
-    if isinstance(container, dict):
-        return {k: with_rows(c, ids, [v[k] for v in values]) for k, c in container.items()}
-    if isinstance(container, tuple) and hasattr(container, "_fields"):
-        return type(container)(*(with_rows(getattr(container, f), ids,
-                                           [getattr(v, f) for v in values])
-                                 for f in container._fields))
-    names = _dataclass_fields(type(container))
-    if names is not None:
-        out = copy.copy(container)
-        for name in names:
-            setattr(out, name, with_rows(getattr(container, name), ids,
-                                         [getattr(v, name) for v in values]))
-        return out
-    array = np.array(container)  # a copy
-    array[ids] = values
-    return array
+    the arrays are copied, never written in place (the task logic may share them). A
+    caller that sets rows of one structure at every reset keeps a ``RowWriter``."""
+    return RowWriter(container)(container, ids, values)
+
+
+class RowWriter:
+    """``with_rows`` for containers of one structure (that of ``example``, from ``stack``):
+    the structure is walked once, here, so that each call only copies the leaf arrays and
+    sets their rows (a native vector env sets rows of its task state at every reset)."""
+
+    def __init__(self, example: Any):
+        #: by leaf, in order: its getter from a single-env value
+        self._getters: list = []
+        self._flatten, self._build = self._plan(example, lambda value: value)
+
+    def __call__(self, container: Any, ids: list[int], values: list) -> Any:
+        ids = [int(i) for i in ids]
+        leaves: list = []
+        self._flatten(container, leaves)
+        out = []
+        for leaf, get in zip(leaves, self._getters):
+            array = leaf.copy() if type(leaf) is np.ndarray else np.array(leaf)
+            for i, value in zip(ids, values):
+                array[i] = get(value)
+            out.append(array)
+        return self._build(container, iter(out))
+
+    def _plan(self, example: Any, get):
+        """``(flatten, build)`` for containers like ``example``: ``flatten(c, out)`` appends
+        its leaves to ``out`` and ``build(c, leaves)`` is ``c`` with its leaves taken in
+        turn from the iterator ``leaves``; ``get`` reads this part of a single-env value.
+        Records each leaf's getter, in the same order."""
+        def plans(pairs):  # (name, value, getter) -> (name, flatten, build)
+            return [(name, *self._plan(value, getter)) for name, value, getter in pairs]
+
+        if isinstance(example, dict):
+            parts = plans((k, v, lambda value, k=k: get(value)[k]) for k, v in example.items())
+
+            def flatten_dict(c, out):
+                for k, flatten, _ in parts:
+                    flatten(c[k], out)
+            return flatten_dict, lambda c, leaves: {k: build(c[k], leaves)
+                                                    for k, _, build in parts}
+        if isinstance(example, tuple) and hasattr(example, "_fields"):
+            cls, fields = type(example), example._fields
+            parts = plans((f, getattr(example, f), lambda value, f=f: getattr(get(value), f))
+                          for f in fields)
+
+            def flatten_tuple(c, out):
+                for (_, flatten, _), v in zip(parts, c):
+                    flatten(v, out)
+            return flatten_tuple, lambda c, leaves: cls(*(build(v, leaves)
+                                                          for (_, _, build), v in zip(parts, c)))
+        names = _dataclass_fields(type(example))
+        if names is not None:
+            parts = plans((n, getattr(example, n), lambda value, n=n: getattr(get(value), n))
+                          for n in names)
+
+            def flatten_dataclass(c, out):
+                for n, flatten, _ in parts:
+                    flatten(getattr(c, n), out)
+
+            def build_dataclass(c, leaves):
+                out = object.__new__(type(c))  # a shallow copy, as copy.copy but faster
+                out.__dict__.update(c.__dict__)
+                for n, _, build in parts:
+                    setattr(out, n, build(getattr(c, n), leaves))
+                return out
+            return flatten_dataclass, build_dataclass
+        self._getters.append(get)
+        return (lambda c, out: out.append(c)), (lambda c, leaves: next(leaves))
 
 
 @functools.cache
