@@ -49,8 +49,10 @@ _STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_
                  "xfrc_applied")
 #: the inputs a looped sub-env's single env sets before the physics (controls, pushes)
 _INPUT_FIELDS = ("ctrl", "qfrc_applied", "xfrc_applied")
-#: a reset of at most this many sub-envs runs their forward one call each
-_FORWARD_ONE_BY_ONE = 4
+#: a reset of at most this many sub-envs runs their forward one call each: for two
+#: simulations on the 2-core machine, one threaded call took 13-110 us (110 when the
+#: thread it wakes waits for a core), two single calls 15 us
+_FORWARD_ONE_BY_ONE = 2
 _BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
 
@@ -209,8 +211,8 @@ class BatchedVectorEnv(VectorEnv):
                 ids)
         if self._per_env_models:
             self.batch.set_models([e.model for e in self.envs])
-        # derived fields and sensors, as the single env's mj_forward; a few simulations one
-        # call each, since waking the batch's threads costs more than their forward
+        # derived fields and sensors, as the single env's mj_forward; one or two simulations
+        # one call each, since waking the batch's threads can cost more than their forward
         if len(ids) <= _FORWARD_ONE_BY_ONE:
             for i in ids:
                 self.batch.forward([i])
