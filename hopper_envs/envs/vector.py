@@ -49,9 +49,9 @@ _STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_
                  "xfrc_applied")
 #: the inputs a looped sub-env's single env sets before the physics (controls, pushes)
 _INPUT_FIELDS = ("ctrl", "qfrc_applied", "xfrc_applied")
-#: a reset of at most this many sub-envs runs their forward one call each: for two
-#: simulations on the 2-core machine, one threaded call took 13-110 us (110 when the
-#: thread it wakes waits for a core), two single calls 15 us
+#: a reset of at most this many sub-envs runs their forward one call each: for so few, a
+#: threaded call costs more than single calls whenever the thread it wakes has to wait for
+#: a core (on 2 cores, with training beside it), and for more it pays off
 _FORWARD_ONE_BY_ONE = 2
 _BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
@@ -459,7 +459,6 @@ class RowWriter:
         self._flatten, self._build = self._plan(example, lambda value: value)
 
     def __call__(self, container: Any, ids: list[int], values: list) -> Any:
-        ids = [int(i) for i in ids]
         leaves: list = []
         self._flatten(container, leaves)
         out = []
