@@ -8,7 +8,7 @@ n_steps: 64
 batch_size: 1024
 resume: null
 log_dir: runs
-run_name: BP_res_n64_g999_lin__0
+run_name: BP_res_lin_std10__0
 checkpoint_freq: 100000
 eval_freq: 100000
 eval_episodes: 6
@@ -25,6 +25,7 @@ action_repeat: null
 hyperparams:
 - gamma=0.999
 - learning_rate=lin_0.0001
+- policy_kwargs=dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))
 engine: sb3
 num_env_runners: null
 num_envs_per_runner: null
