@@ -13,9 +13,13 @@ For each env it measures, on the unwrapped env with pre-drawn random actions:
 
 and Gymnasium's ``Hopper-v5`` bare env against its own raw limit, in the same run. Each
 figure is the best of ``--repeats`` timings of ``--steps`` steps, in rounds that time
-every figure of a row in turn (``_best_rates``): this machine's speed drifts by tens of
+every figure of a row in turn (``_rounds``): this machine's speed drifts by tens of
 percent over minutes, and a row's ratios hold better when its figures are timed side by
-side.
+side. A figure's ratio to ``raw`` (``x raw``) is the median over the rounds of the
+ratio within each round (``_ratios``), for the figures timed in the rounds; the others'
+(``residual``, and in the vector table ``sync``, ``async``, ``residual 64`` and the PPO
+figures) is to the best raw. Many short rounds (``--steps 2000 --repeats 15``) pair each
+figure with a raw timing closest in time.
 
 For the tasks with a native vector env (``gym.make_vec`` on ``mujoco.batch``) a second
 table gives env steps/s, also as a ratio to the raw single-thread limit of the same model,
@@ -74,16 +78,40 @@ def _best(fn, repeats: int) -> float:
     return best
 
 
-def _best_rates(timers: dict, repeats: int) -> dict[str, float]:
-    """Steps/s of each timer (a function that returns seconds per step): the best of
+def _rounds(timers: dict, repeats: int) -> dict[str, list[float]]:
+    """Each timer's seconds per step (a timer is a function that returns them) in each of
     ``repeats`` rounds, each round running every timer once, in order. The speed of this
     machine drifts by tens of percent over minutes, so the figures of one row are timed
     side by side, and their ratios hold better than the figures do."""
-    best = dict.fromkeys(timers, float("inf"))
+    seconds: dict[str, list[float]] = {name: [] for name in timers}
     for _ in range(repeats):
         for name, timer in timers.items():
-            best[name] = min(best[name], timer())
-    return {name: 1.0 / seconds for name, seconds in best.items()}
+            seconds[name].append(timer())
+    return seconds
+
+
+def _best_rates(timers: dict, repeats: int) -> dict[str, float]:
+    """Steps/s of each timer: the best of its ``repeats`` rounds (``_rounds``)."""
+    return {name: 1.0 / min(s) for name, s in _rounds(timers, repeats).items()}
+
+
+def _ratios(rounds: dict[str, list[float]], base: str = "raw") -> dict[str, float]:
+    """Each figure's ratio to ``base`` (steps/s over ``base``'s steps/s), the median over
+    the rounds of the ratio within each round. The ratio of two best figures pairs
+    timings minutes apart; within a round the two ran one after the other, and the median
+    leaves out a round that a burst of other load hit. Many short rounds (a small
+    ``--steps``, a large ``--repeats``) keep the two of a pair closest in time."""
+    return {name: float(np.median(np.asarray(rounds[base]) / np.asarray(s)))
+            for name, s in rounds.items() if name != base}
+
+
+def _rates_and_ratios(timers: dict, repeats: int) -> dict[str, float]:
+    """``_best_rates`` of the timers, and each one's ``_ratios`` to ``raw`` (the first
+    timer named ``raw``) under ``"<name>/raw"``."""
+    rounds = _rounds(timers, repeats)
+    out = {name: 1.0 / min(s) for name, s in rounds.items()}
+    out.update({f"{name}/raw": r for name, r in _ratios(rounds).items()})
+    return out
 
 
 def _random_actions(env, steps: int) -> np.ndarray:
@@ -137,7 +165,7 @@ def bench_env(env_id: str, steps: int, repeats: int, with_policy: bool) -> dict:
     if task(env_id).baseline is not None:  # a task without a baseline has neither figure
         controller = task(env_id).make_baseline(u)
         timers["baseline"] = lambda: time_steps(u, actions, lambda e, o: controller.act(e))
-    out.update(_best_rates(timers, repeats))
+    out.update(_rates_and_ratios(timers, repeats))
     if task(env_id).baseline is not None and with_policy:
         out["residual"] = 1.0 / _best(lambda: time_residual(env_id, actions), repeats)
     env.close()
@@ -181,7 +209,7 @@ def bench_gymnasium_hopper(steps: int, repeats: int) -> dict:
         return (time.perf_counter() - t) / len(actions)
 
     out = {"frame_skip": u.frame_skip, "timestep": u.model.opt.timestep,
-           **_best_rates({"raw": raw, "env": lambda: time_steps(u, actions)}, repeats)}
+           **_rates_and_ratios({"raw": raw, "env": lambda: time_steps(u, actions)}, repeats)}
     env.close()
     return out
 
@@ -382,8 +410,10 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
             return seconds
         timers[f"native {n}"] = native
     timers["batch 64"] = lambda: time_batch(env_id, steps)
-    out = {"raw single env table": raw, **_best_rates(timers, repeats)}
-    out["native 64 physics"] = 1.0 / min(physics)
+    rounds = _rounds(timers, repeats)
+    rounds["native 64 physics"] = physics  # one per round, from the native 64 timer
+    out = {"raw single env table": raw, **{k: 1.0 / min(s) for k, s in rounds.items()},
+           **{f"{k}/raw": r for k, r in _ratios(rounds).items()}}
     env.close()
     for name, cls in (("sync 16", SyncVectorEnv), ("async 16", AsyncVectorEnv)):
         venv = cls([lambda: gym.make(env_id)] * 16)
@@ -457,9 +487,10 @@ def main(argv=None) -> int:
     print("|---|---|" + "---|" * len(columns))
     for env_id, r in results.items():
         for k in columns[1:]:
-            if k in r:
-                r[f"{k}/raw"] = r[k] / r["raw"]
-        cells = [f"{r[k]:,.0f} ({r[k] / r['raw']:.3f})" if k in r else "-" for k in columns]
+            if k in r:  # a figure timed outside the rounds: against the best raw
+                r.setdefault(f"{k}/raw", r[k] / r["raw"])
+        r["raw/raw"] = 1.0
+        cells = [f"{r[k]:,.0f} ({r[k + '/raw']:.3f})" if k in r else "-" for k in columns]
         print(f"| {env_id.split('/')[-1]} | {r['frame_skip']} x {r['timestep'] * 1e3:g} ms | "
               + " | ".join(cells) + " |")
     vector = {}
@@ -477,8 +508,8 @@ def main(argv=None) -> int:
               + " |")
         print("|---|" + "---|" * len(columns))
         for env_id, r in vector.items():
-            cells = [f"{r[k]:,.0f} ({r[k] / r['raw']:.2f})" if k in r else "-"
-                     for k in columns]
+            cells = [f"{r[k]:,.0f} ({r.get(k + '/raw', r[k] / r['raw']):.2f})" if k in r
+                     else "-" for k in columns]
             print(f"| {env_id.split('/')[-1]} | " + " | ".join(cells) + " |")
         results["vector"] = vector
     if args.vector and args.policy and args.eval_episodes > 0:
@@ -496,6 +527,7 @@ def main(argv=None) -> int:
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)
-    print(f"(best of {args.repeats} x {args.steps} steps; residual: {args.steps // 4} steps)",
+    print(f"(best of {args.repeats} rounds x {args.steps} steps, x raw the median of the rounds' "
+          f"ratios; residual: {args.steps // 4} steps)",
           file=sys.stderr)
     return 0

@@ -214,6 +214,18 @@ def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
     assert rates == {"raw": 4.0, "env": 1.25}
 
 
+def test_bench_ratios_are_the_median_of_each_rounds_ratio():
+    from eval.bench import _rates_and_ratios
+
+    # round 2's raw timing ran in a fast spell and its env timing in a slow one
+    seconds = {"raw": iter([0.5, 0.25, 0.4]), "env": iter([1.0, 2.0, 0.8])}
+    figures = _rates_and_ratios({k: (lambda k=k: next(seconds[k])) for k in seconds}, 3)
+    assert figures["raw"] == 4.0 and figures["env"] == 1.25  # the best of each
+    # rounds' ratios 0.5, 0.125 and 0.5: the median, not the bests' 1.25 / 4.0 = 0.3125
+    assert figures["env/raw"] == 0.5
+    assert "raw/raw" not in figures
+
+
 def test_bench_times_the_physics_of_a_native_vector_env_within_its_steps():
     import gymnasium as gym
 
