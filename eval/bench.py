@@ -13,7 +13,7 @@ For each env it measures, on the unwrapped env with pre-drawn random actions:
 
 and Gymnasium's ``Hopper-v5`` bare env against its own raw limit, in the same run. Each
 figure is the best of ``--repeats`` timings of ``--steps`` steps, in rounds that time
-every figure of a row in turn (``_rounds``): this machine's speed drifts by tens of
+every figure of a row in turn (``_rounds``, ``_figures``): this machine's speed drifts by tens of
 percent over minutes, and a row's ratios hold better when its figures are timed side by
 side. A figure's ratio to ``raw`` (``x raw``) is the median over the rounds of the
 ratio within each round (``_ratios``), for the figures timed in the rounds; the others'
@@ -90,11 +90,6 @@ def _rounds(timers: dict, repeats: int) -> dict[str, list[float]]:
     return seconds
 
 
-def _best_rates(timers: dict, repeats: int) -> dict[str, float]:
-    """Steps/s of each timer: the best of its ``repeats`` rounds (``_rounds``)."""
-    return {name: 1.0 / min(s) for name, s in _rounds(timers, repeats).items()}
-
-
 def _ratios(rounds: dict[str, list[float]], base: str = "raw") -> dict[str, float]:
     """Each figure's ratio to ``base`` (steps/s over ``base``'s steps/s), the median over
     the rounds of the ratio within each round. The ratio of two best figures pairs
@@ -105,12 +100,13 @@ def _ratios(rounds: dict[str, list[float]], base: str = "raw") -> dict[str, floa
             for name, s in rounds.items() if name != base}
 
 
-def _rates_and_ratios(timers: dict, repeats: int) -> dict[str, float]:
-    """``_best_rates`` of the timers, and each one's ``_ratios`` to ``raw`` (the first
-    timer named ``raw``) under ``"<name>/raw"``."""
-    rounds = _rounds(timers, repeats)
+def _figures(rounds: dict[str, list[float]]) -> dict[str, float]:
+    """The figures of a ``_rounds`` record: each timer's steps/s, the best of its rounds,
+    and, where the record has a ``raw`` timer, each other one's ``_ratios`` to it under
+    ``"<name>/raw"``."""
     out = {name: 1.0 / min(s) for name, s in rounds.items()}
-    out.update({f"{name}/raw": r for name, r in _ratios(rounds).items()})
+    if "raw" in rounds:
+        out.update({f"{name}/raw": r for name, r in _ratios(rounds).items()})
     return out
 
 
@@ -165,7 +161,7 @@ def bench_env(env_id: str, steps: int, repeats: int, with_policy: bool) -> dict:
     if task(env_id).baseline is not None:  # a task without a baseline has neither figure
         controller = task(env_id).make_baseline(u)
         timers["baseline"] = lambda: time_steps(u, actions, lambda e, o: controller.act(e))
-    out.update(_rates_and_ratios(timers, repeats))
+    out.update(_figures(_rounds(timers, repeats)))
     if task(env_id).baseline is not None and with_policy:
         out["residual"] = 1.0 / _best(lambda: time_residual(env_id, actions), repeats)
     env.close()
@@ -209,7 +205,7 @@ def bench_gymnasium_hopper(steps: int, repeats: int) -> dict:
         return (time.perf_counter() - t) / len(actions)
 
     out = {"frame_skip": u.frame_skip, "timestep": u.model.opt.timestep,
-           **_rates_and_ratios({"raw": raw, "env": lambda: time_steps(u, actions)}, repeats)}
+           **_figures(_rounds({"raw": raw, "env": lambda: time_steps(u, actions)}, repeats))}
     env.close()
     return out
 
@@ -412,8 +408,7 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     timers["batch 64"] = lambda: time_batch(env_id, steps)
     rounds = _rounds(timers, repeats)
     rounds["native 64 physics"] = physics  # one per round, from the native 64 timer
-    out = {"raw single env table": raw, **{k: 1.0 / min(s) for k, s in rounds.items()},
-           **{f"{k}/raw": r for k, r in _ratios(rounds).items()}}
+    out = {"raw single env table": raw, **_figures(rounds)}
     env.close()
     for name, cls in (("sync 16", SyncVectorEnv), ("async 16", AsyncVectorEnv)):
         venv = cls([lambda: gym.make(env_id)] * 16)
@@ -456,6 +451,12 @@ def bench_rllib(env_ids, steps: int) -> dict:
     return out
 
 
+def _ratio_to_raw(row: dict, name: str) -> float:
+    """A figure's ratio to raw in a table row: its rounds' median (``_figures``) where it
+    was timed in the rounds, else against the row's best raw."""
+    return row.get(f"{name}/raw", row[name] / row["raw"])
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m eval bench", description=__doc__.split("\n")[0])
     p.add_argument("--env", action="append", default=None, help="env id (repeatable)")
@@ -487,10 +488,10 @@ def main(argv=None) -> int:
     print("|---|---|" + "---|" * len(columns))
     for env_id, r in results.items():
         for k in columns[1:]:
-            if k in r:  # a figure timed outside the rounds: against the best raw
-                r.setdefault(f"{k}/raw", r[k] / r["raw"])
-        r["raw/raw"] = 1.0
-        cells = [f"{r[k]:,.0f} ({r[k + '/raw']:.3f})" if k in r else "-" for k in columns]
+            if k in r:
+                r[f"{k}/raw"] = _ratio_to_raw(r, k)
+        cells = [f"{r[k]:,.0f} ({_ratio_to_raw(r, k):.3f})" if k in r else "-"
+                 for k in columns]
         print(f"| {env_id.split('/')[-1]} | {r['frame_skip']} x {r['timestep'] * 1e3:g} ms | "
               + " | ".join(cells) + " |")
     vector = {}
@@ -508,8 +509,8 @@ def main(argv=None) -> int:
               + " |")
         print("|---|" + "---|" * len(columns))
         for env_id, r in vector.items():
-            cells = [f"{r[k]:,.0f} ({r.get(k + '/raw', r[k] / r['raw']):.2f})" if k in r
-                     else "-" for k in columns]
+            cells = [f"{r[k]:,.0f} ({_ratio_to_raw(r, k):.2f})" if k in r else "-"
+                     for k in columns]
             print(f"| {env_id.split('/')[-1]} | " + " | ".join(cells) + " |")
         results["vector"] = vector
     if args.vector and args.policy and args.eval_episodes > 0:

@@ -198,7 +198,7 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
 
 
 def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
-    from eval.bench import _best_rates
+    from eval.bench import _figures, _rounds
 
     calls = []
     seconds = {"raw": iter([0.5, 0.25, 0.4]), "env": iter([1.0, 2.0, 0.8])}
@@ -209,17 +209,17 @@ def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
             return next(seconds[name])
         return run
 
-    rates = _best_rates({"raw": timer("raw"), "env": timer("env")}, repeats=3)
+    rates = _figures(_rounds({"raw": timer("raw"), "env": timer("env")}, repeats=3))
     assert calls == ["raw", "env"] * 3  # side by side in each round, not one after the other
-    assert rates == {"raw": 4.0, "env": 1.25}
+    assert {k: rates[k] for k in ("raw", "env")} == {"raw": 4.0, "env": 1.25}
 
 
 def test_bench_ratios_are_the_median_of_each_rounds_ratio():
-    from eval.bench import _rates_and_ratios
+    from eval.bench import _figures, _rounds
 
     # round 2's raw timing ran in a fast spell and its env timing in a slow one
     seconds = {"raw": iter([0.5, 0.25, 0.4]), "env": iter([1.0, 2.0, 0.8])}
-    figures = _rates_and_ratios({k: (lambda k=k: next(seconds[k])) for k in seconds}, 3)
+    figures = _figures(_rounds({k: (lambda k=k: next(seconds[k])) for k in seconds}, 3))
     assert figures["raw"] == 4.0 and figures["env"] == 1.25  # the best of each
     # rounds' ratios 0.5, 0.125 and 0.5: the median, not the bests' 1.25 / 4.0 = 0.3125
     assert figures["env/raw"] == 0.5
