@@ -16,7 +16,9 @@ figure is the best of ``--repeats`` timings of ``--steps`` steps, in rounds that
 every figure of a row in turn (``_rounds``, ``_figures``): this machine's speed drifts by tens of
 percent over minutes, and a row's ratios hold better when its figures are timed side by
 side. A figure's ratio to ``raw`` (``x raw``) is the median over the rounds of the
-ratio within each round (``_ratios``), for the figures timed in the rounds; the others'
+ratio within each round (``_ratios``), for the figures timed in the rounds (the JSON keeps
+every round's ratio, and a table under the vector table gives their lowest and highest for
+the native and batch figures); the others'
 (``residual``, and in the vector table ``sync``, ``async``, ``residual 64`` and the PPO
 figures) is to the best raw. Many short rounds (``--steps 2000 --repeats 15``) pair each
 figure with a raw timing closest in time.
@@ -90,24 +92,38 @@ def _rounds(timers: dict, repeats: int) -> dict[str, list[float]]:
     return seconds
 
 
-def _ratios(rounds: dict[str, list[float]], base: str = "raw") -> dict[str, float]:
-    """Each figure's ratio to ``base`` (steps/s over ``base``'s steps/s), the median over
-    the rounds of the ratio within each round. The ratio of two best figures pairs
-    timings minutes apart; within a round the two ran one after the other, and the median
-    leaves out a round that a burst of other load hit. Many short rounds (a small
-    ``--steps``, a large ``--repeats``) keep the two of a pair closest in time."""
-    return {name: float(np.median(np.asarray(rounds[base]) / np.asarray(s)))
+def _round_ratios(rounds: dict[str, list[float]], base: str = "raw") -> dict[str, list[float]]:
+    """Each figure's ratio to ``base`` (steps/s over ``base``'s steps/s) within each round,
+    in the order of the rounds."""
+    return {name: (np.asarray(rounds[base]) / np.asarray(s)).tolist()
             for name, s in rounds.items() if name != base}
 
 
-def _figures(rounds: dict[str, list[float]]) -> dict[str, float]:
+def _ratios(rounds: dict[str, list[float]], base: str = "raw") -> dict[str, float]:
+    """Each figure's ratio to ``base``, the median over the rounds of the ratio within each
+    round (``_round_ratios``). The ratio of two best figures pairs timings minutes apart;
+    within a round the two ran one after the other, and the median leaves out a round that
+    a burst of other load hit. Many short rounds (a small ``--steps``, a large
+    ``--repeats``) keep the two of a pair closest in time."""
+    return {name: float(np.median(r)) for name, r in _round_ratios(rounds, base).items()}
+
+
+def _figures(rounds: dict[str, list[float]]) -> dict[str, float | list[float]]:
     """The figures of a ``_rounds`` record: each timer's steps/s, the best of its rounds,
     and, where the record has a ``raw`` timer, each other one's ``_ratios`` to it under
-    ``"<name>/raw"``."""
+    ``"<name>/raw"`` and the ratio of every round under ``"<name>/raw rounds"`` (their
+    spread is this machine's noise on the ratio)."""
     out = {name: 1.0 / min(s) for name, s in rounds.items()}
     if "raw" in rounds:
         out.update({f"{name}/raw": r for name, r in _ratios(rounds).items()})
+        out.update({f"{name}/raw rounds": r for name, r in _round_ratios(rounds).items()})
     return out
+
+
+def _spread(row: dict, name: str) -> str:
+    """``"lowest-highest"`` of a figure's per-round ratios to raw (``_figures``), or ``"-"``."""
+    r = row.get(f"{name}/raw rounds")
+    return f"{min(r):.2f}-{max(r):.2f}" if r else "-"
 
 
 def _random_actions(env, steps: int) -> np.ndarray:
@@ -512,6 +528,12 @@ def main(argv=None) -> int:
             cells = [f"{r[k]:,.0f} ({_ratio_to_raw(r, k):.2f})" if k in r else "-"
                      for k in columns]
             print(f"| {env_id.split('/')[-1]} | " + " | ".join(cells) + " |")
+        spread = ("native 16", "native 64", "native 64 physics", "batch 64")
+        print("\nx raw, lowest-highest over the rounds (the table gives their median):\n\n"
+              "| env (vector) | " + " | ".join(spread) + " |\n|---|" + "---|" * len(spread))
+        for env_id, r in vector.items():
+            print(f"| {env_id.split('/')[-1]} | "
+                  + " | ".join(_spread(r, k) for k in spread) + " |")
         results["vector"] = vector
     if args.vector and args.policy and args.eval_episodes > 0:
         timings = {env_id: time_eval(env_id, args.eval_episodes)

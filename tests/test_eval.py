@@ -223,7 +223,15 @@ def test_bench_ratios_are_the_median_of_each_rounds_ratio():
     assert figures["raw"] == 4.0 and figures["env"] == 1.25  # the best of each
     # rounds' ratios 0.5, 0.125 and 0.5: the median, not the bests' 1.25 / 4.0 = 0.3125
     assert figures["env/raw"] == 0.5
-    assert "raw/raw" not in figures
+    assert figures["env/raw rounds"] == [0.5, 0.125, 0.5]  # every round's, in order
+    assert "raw/raw" not in figures and "raw/raw rounds" not in figures
+
+
+def test_bench_spread_is_the_lowest_and_highest_round_ratio():
+    from eval.bench import _spread
+
+    assert _spread({"native 64/raw rounds": [1.62, 1.41, 1.55]}, "native 64") == "1.41-1.62"
+    assert _spread({"native 64": 1000.0}, "native 64") == "-"  # not timed in the rounds
 
 
 def test_bench_times_the_physics_of_a_native_vector_env_within_its_steps():
