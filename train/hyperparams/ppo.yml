@@ -106,13 +106,14 @@ residual:
   hopper_envs/FrontFlip-v0: {scale: 0.1, n_envs: 64, n_steps: 256,
                              env_kwargs: {fall_penalty: 50.0}}
   hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
-  # 64 native envs x 64 steps in minibatches of 1024, a 4 s horizon (0.999 at 250 Hz), a
-  # learning rate decaying linearly from 1e-4 to 0, a zero residual and a critic warm-up,
-  # and the default block's exploration noise (a starting std of 0.37, not the env
-  # block's 0.22): "Residual RL on the perturbed biped: what was tried" in the README.
+  # 64 native envs x 64 steps in minibatches of 1024, a 4 s horizon (0.999 at 250 Hz) with
+  # GAE lambda 0.99, 2M steps with a learning rate decaying linearly from 1e-4 to 0 over
+  # them, a zero residual and a critic warm-up, and the default block's exploration noise
+  # (a starting std of 0.37, not the env block's 0.22): "Residual RL on the perturbed
+  # biped: what was tried" in the README.
   hopper_envs/BipedWalkHZDPerturbed-v0:
-    {scale: 0.2, n_envs: 64, n_steps: 64, batch_size: 1024, n_timesteps: 1000000,
-     gamma: 0.999, learning_rate: lin_0.0001, residual_zero_init: true,
+    {scale: 0.2, n_envs: 64, n_steps: 64, batch_size: 1024, n_timesteps: 2000000,
+     gamma: 0.999, gae_lambda: 0.99, learning_rate: lin_0.0001, residual_zero_init: true,
      residual_warmup_steps: 50000,
      policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"}
   # The baseline ends about 1 degree off, the residual fine-tunes (0.05 = 0.12 rad of tail).

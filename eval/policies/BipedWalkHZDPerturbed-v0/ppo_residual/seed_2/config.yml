@@ -1,12 +1,12 @@
 policy: MlpPolicy
 n_envs: 64
-n_timesteps: 1000000
+n_timesteps: 2000000
 normalize: dict(norm_obs=True, norm_reward=True)
 n_steps: 64
 batch_size: 1024
 n_epochs: 10
 gamma: 0.999
-gae_lambda: 0.95
+gae_lambda: 0.99
 learning_rate: lin_0.0001
 clip_range: 0.2
 ent_coef: 0.0

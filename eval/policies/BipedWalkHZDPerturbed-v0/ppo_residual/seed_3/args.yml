@@ -2,13 +2,13 @@ env: hopper_envs/BipedWalkHZDPerturbed-v0
 algo: ppo
 residual: true
 seed: 3
-timesteps: null
+timesteps: 2000000
 n_envs: 64
 n_steps: 64
 batch_size: 1024
 resume: null
 log_dir: runs
-run_name: BP_res_lin_std10__3
+run_name: BP_res_lam99_2M__3
 checkpoint_freq: 100000
 eval_freq: 100000
 eval_episodes: 6
@@ -24,6 +24,7 @@ critic_warmup: null
 action_repeat: null
 hyperparams:
 - gamma=0.999
+- gae_lambda=0.99
 - learning_rate=lin_0.0001
 - policy_kwargs=dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))
 engine: sb3
