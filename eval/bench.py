@@ -51,7 +51,8 @@ timed again in turn with the native and batch figures:
   policy (or a fresh PPO policy);
 
 and, per task, the seconds of ``python -m eval``'s 20 episodes of each shipped learned
-policy against the baseline's (``--eval-episodes``).
+policy against the baseline's (``--eval-episodes``), and the same per env step: a policy
+that falls less plays longer episodes (``time_eval``, ``per_step_ratio``).
 
 ``--rllib`` adds PPO end to end on Ray RLlib (``train/rllib.py``) with 1 and 2 env runners
 against SB3's PPO on the native vector env, in the same run (needs the ``rllib`` extra).
@@ -382,9 +383,12 @@ def time_residual_vector(env_id: str, steps: int, n: int = 64) -> float:
     return seconds
 
 
-def time_eval(env_id: str, episodes: int) -> dict:
+def time_eval(env_id: str, episodes: int) -> dict[str, dict[str, float]]:
     """Seconds of ``python -m eval``'s ``episodes`` episodes of the baseline and of every
-    shipped learned policy (its first training seed), by policy name."""
+    shipped learned policy (its first training seed), and the env steps they took, by
+    policy name: ``{"seconds": s, "env_steps": n}``. A policy whose episodes last longer
+    (one that falls less) takes more time for the same episodes: ``per_step_ratio``
+    compares the time per env step."""
     from eval.evaluate import evaluate
     from train.policies import resolve
 
@@ -397,9 +401,17 @@ def time_eval(env_id: str, episodes: int) -> dict:
         policy = next(p for p in policy if p.name == name)
         policy = getattr(policy, "members", [policy])[0]  # one seed of a several-seed policy
         t = time.perf_counter()
-        evaluate(env_id, policy, episodes, 10_000, progress=False)
-        out[name] = time.perf_counter() - t
+        results, _, env = evaluate(env_id, policy, episodes, 10_000, progress=False)
+        out[name] = {"seconds": time.perf_counter() - t,
+                     "env_steps": sum(len(e.steps) for e in results)}
+        env.close()
     return out
+
+
+def per_step_ratio(timings: dict[str, dict[str, float]], name: str) -> float:
+    """A policy's seconds per env step in ``time_eval``'s ``timings`` over the baseline's."""
+    per_step = {k: t["seconds"] / t["env_steps"] for k, t in timings.items()}
+    return per_step[name] / per_step["baseline"]
 
 
 def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: int,
@@ -538,13 +550,20 @@ def main(argv=None) -> int:
     if args.vector and args.policy and args.eval_episodes > 0:
         timings = {env_id: time_eval(env_id, args.eval_episodes)
                    for env_id in args.env or hopper_envs.ENV_IDS}
-        print(f"\n| env | policy | eval: {args.eval_episodes} episodes (s) | / baseline |"
-              "\n|---|---|---|---|")
+        print(f"\n| env | policy | eval: {args.eval_episodes} episodes (s) | / baseline | "
+              "env steps | per step / baseline |\n|---|---|---|---|---|---|")
         for env_id, t in timings.items():
-            for name, seconds in t.items():
-                ratio = f"{seconds / t['baseline']:.2f}" if "baseline" in t else "-"
-                print(f"| {env_id.split('/')[-1]} | {name} | {seconds:.1f} | {ratio} |")
-        results["eval_seconds"] = timings
+            for name, timed in t.items():
+                base = "baseline" in t
+                ratio = f"{timed['seconds'] / t['baseline']['seconds']:.2f}" if base else "-"
+                step_ratio = f"{per_step_ratio(t, name):.2f}" if base else "-"
+                print(f"| {env_id.split('/')[-1]} | {name} | {timed['seconds']:.1f} | {ratio} "
+                      f"| {timed['env_steps']:,} | {step_ratio} |")
+        results["eval_seconds"] = {env_id: {name: timed["seconds"] for name, timed in t.items()}
+                                   for env_id, t in timings.items()}
+        results["eval_env_steps"] = {env_id: {name: timed["env_steps"]
+                                              for name, timed in t.items()}
+                                     for env_id, t in timings.items()}
     if args.rllib:
         results["rllib"] = bench_rllib(args.env or hopper_envs.ENV_IDS, args.ppo_steps)
     if args.json:

@@ -195,6 +195,18 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
     timed = results["eval_seconds"]["hopper_envs/VerticalHop-v0"]
     assert set(timed) == {"baseline", "ppo_clone", "ppo_residual", "ppo_scratch"}
     assert all(seconds > 0 for seconds in timed.values())
+    steps = results["eval_env_steps"]["hopper_envs/VerticalHop-v0"]
+    assert set(steps) == set(timed) and all(n >= 1 for n in steps.values())
+
+
+def test_bench_eval_per_step_ratio_divides_out_the_episodes_lengths():
+    from eval.bench import per_step_ratio
+
+    # the learned policy takes twice the time for its episodes, which are twice as long
+    timings = {"baseline": {"seconds": 2.0, "env_steps": 1000},
+               "ppo_residual": {"seconds": 4.0, "env_steps": 2000}}
+    assert per_step_ratio(timings, "ppo_residual") == 1.0
+    assert per_step_ratio(timings, "baseline") == 1.0
 
 
 def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
