@@ -34,10 +34,11 @@ def cost_ctrl(action: Sequence[float]) -> float:
     if type(action) is tuple:  # one env's clipped action (the per-step hot path)
         return sum([a * a for a in action])
     if isinstance(action, np.ndarray) and action.ndim == 2:
-        total = action[:, 0] * action[:, 0]
+        squares = action * action
+        total = squares[:, 0]
         for j in range(1, action.shape[1]):
-            total = total + action[:, j] * action[:, j]
-        return total
+            total = total + squares[:, j]
+        return total if action.shape[1] > 1 else total.copy()
     return float(sum([a * a for a in action]))
 
 

@@ -118,6 +118,9 @@ class BatchedVectorEnv(VectorEnv):
             self._infos: list[dict | None] = [None] * self.num_envs  # each sub-env's latest
         else:
             self._view = first._batch_view(self._bound, self.batch, self.envs)
+            #: the view's physics forgets its copies of the batch's fields after each
+            #: batch call (physics that read the bound arrays directly have no ``sync``)
+            self._sync = getattr(self._view.physics, "sync", _nothing)
             self._view._set_batch_state(stack([e._batch_state() for e in self.envs]))
             self._write_rows = RowWriter(self._view._batch_state())
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float64)
@@ -125,6 +128,12 @@ class BatchedVectorEnv(VectorEnv):
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._started = False
         self._active = np.ones(self.num_envs, dtype=bool)
+        self._all_active = True
+        self._no_errors = np.full(self.num_envs, None, dtype=object)
+        #: all True, read-only: every sub-env healthy in a step without a physics error
+        self._all_true = np.ones(self.num_envs, dtype=bool)
+        self._all_true.flags.writeable = False
+        self._info_masks: dict[str, str] = {}  # the info's ``_<key>`` mask keys, by key
 
     def set_active(self, mask) -> None:
         """Step only the sub-envs of ``mask`` (``(num_envs,)`` bools, all True by default):
@@ -132,6 +141,7 @@ class BatchedVectorEnv(VectorEnv):
         flags, their state and info not meaningful until they are reset. An evaluation
         that runs one episode per sub-env stops the finished ones with it."""
         self._active = check_bool_mask("mask", mask, self.num_envs).copy()
+        self._all_active = bool(self._active.all())
 
     @property
     def active(self) -> np.ndarray:
@@ -184,9 +194,8 @@ class BatchedVectorEnv(VectorEnv):
             return self._obs.copy(), self._stack_infos(self._infos)
         view = self._view
         self._obs = _obs_rows(view._get_obs(), self.num_envs)
-        info = self._info(view._task_info(), dict.fromkeys(
-            (f"reward_{n}" for n in self.reward_term_names), 0.0),
-            np.full(self.num_envs, None, dtype=object))
+        info = self._info(view._task_info(), dict.fromkeys(self.reward_term_names, 0.0),
+                          self._no_errors.copy())
         return self._obs.copy(), info
 
     def _reset_ids(self, ids, seeds, options) -> dict[int, tuple]:
@@ -218,6 +227,8 @@ class BatchedVectorEnv(VectorEnv):
                 self.batch.forward([i])
         else:
             self.batch.forward(ids)
+        if not self.looped:
+            self._sync()
         return first
 
     # -- step ----------------------------------------------------------------------------
@@ -227,10 +238,16 @@ class BatchedVectorEnv(VectorEnv):
         array, clipped = self._validate(actions)
         if self.looped:
             return self._step_looped(array)
-        idle = ~self._active
-        resetting = self._autoreset & self._active
-        stepping = ~self._autoreset & self._active
-        any_reset, any_idle = bool(resetting.any()), bool(idle.any())
+        n = self.num_envs
+        if self._all_active:  # the common case: no mask to apply
+            idle, resetting = None, self._autoreset
+            stepping = ~resetting
+        else:
+            idle = ~self._active
+            resetting = self._autoreset & self._active
+            stepping = ~self._autoreset & self._active
+        any_reset = bool(resetting.any())
+        any_idle = idle is not None and bool(idle.any())
         ids = np.flatnonzero(stepping) if any_reset or any_idle else None
         self._bound["ctrl"][:] = self._ctrl_center + self._ctrl_half * clipped
         t0 = self._time.copy()
@@ -239,56 +256,70 @@ class BatchedVectorEnv(VectorEnv):
         fresh = t0 < self._min_advance
         check_fresh = bool(fresh.any())
         bad0 = self._bad_state_warnings() if check_fresh else None
-        errors = np.full(self.num_envs, None, dtype=object)
+        errors = None  # the sub-envs' physics errors, built when there is one
         if ids is None or len(ids):
             try:
                 self.batch.step(ids, nstep=self.frame_skip)
             except mujoco.batch.SimulationError as exc:
+                errors = np.full(n, None, dtype=object)
                 for sim in exc.ids:
                     errors[sim] = f"MuJoCo error: {self.batch.error(int(sim))}"
+        self._sync()
         late = self._time < t0 + self._min_advance
         if check_fresh:
             late |= fresh & (self._bad_state_warnings() != bad0)
         diverged = stepping & late
         if diverged.any():
+            if errors is None:
+                errors = np.full(n, None, dtype=object)
             for sim in np.flatnonzero(diverged):
                 if errors[sim] is None:
                     errors[sim] = self._divergence(int(sim))
-        failed = errors != None  # noqa: E711 (elementwise on an object array)
+        if errors is None:
+            failed, healthy = None, self._all_true
+            errors = self._no_errors.copy()
+        else:
+            failed = errors != None  # noqa: E711 (elementwise on an object array)
+            healthy = ~failed
 
         view = self._view
         view._update_task()
         if any_reset:
-            self._reset_ids(np.flatnonzero(resetting), [None] * self.num_envs, None)
-        observation = _obs_rows(view._get_obs(), self.num_envs)
-        if failed.any():
+            self._reset_ids(np.flatnonzero(resetting), [None] * n, None)
+        observation = _obs_rows(view._get_obs(), n)
+        if failed is not None:
             observation[failed] = self._obs[failed]
         if any_idle:
             observation[idle] = self._obs[idle]
-        terms = view._reward_terms(clipped, healthy=~failed)
+        terms = view._reward_terms(clipped, healthy=healthy)
         if any_reset or any_idle:  # no reward where a sub-env did not step
             terms = {k: np.where(stepping, v, 0.0) for k, v in terms.items()}
         else:
-            terms = {k: _rows(v, self.num_envs) for k, v in terms.items()}
+            terms = {k: _rows(v, n) for k, v in terms.items()}
         reward = sum(terms.values())
         ended = view._is_terminated()
-        terminated, truncated = self._end_flags(failed | ended, stepping)
-        info = self._info(view._task_info(),
-                          {f"reward_{k}": v for k, v in terms.items()}, errors)
+        terminated, truncated = self._end_flags(
+            ended if failed is None else failed | ended, stepping, any_reset)
+        info = self._info(view._task_info(), terms, errors)
         self._obs = observation
         return (observation.copy(), np.asarray(reward, dtype=np.float64), terminated,
                 truncated, info)
 
-    def _end_flags(self, terminated: np.ndarray, stepping: np.ndarray):
+    def _end_flags(self, terminated: np.ndarray, stepping: np.ndarray,
+                   any_reset: bool = True):
         """The step's ``(terminated, truncated)``, only where a sub-env stepped (the rows
         reset this step and the inactive ones have neither), with the episode step counts
-        of the time limit and the next step's autoresets."""
-        self._elapsed[stepping] += 1
-        self._elapsed[self._autoreset & self._active] = 0  # reset in this step
+        of the time limit and the next step's autoresets (``any_reset``: whether a sub-env
+        reset in this step)."""
+        self._elapsed += stepping
+        if any_reset:
+            self._elapsed[self._autoreset & self._active] = 0  # reset in this step
         terminated = terminated & stepping
         truncated = (stepping & (self._elapsed >= self.max_episode_steps)
                      if self.max_episode_steps else np.zeros(self.num_envs, dtype=bool))
-        self._autoreset = np.where(self._active, terminated | truncated, self._autoreset)
+        ended = terminated | truncated
+        self._autoreset = ended if self._all_active else np.where(
+            self._active, ended, self._autoreset)
         return terminated, truncated
 
     def _validate(self, actions) -> tuple[np.ndarray, np.ndarray]:
@@ -372,17 +403,26 @@ class BatchedVectorEnv(VectorEnv):
 
     def _info(self, task: dict[str, Any], rewards: dict[str, Any],
               errors: np.ndarray) -> dict[str, Any]:
+        """The step's info: the task's and the reward terms' (``rewards`` by term name,
+        reported as ``reward_<term>``) values as ``(num_envs,)`` arrays (copies: the task
+        state's arrays stay the env's own), each with its ``_<key>`` mask, and the
+        physics errors. The masks are one all-True array, new in each info."""
         info: dict[str, Any] = {}
-        mask = np.ones(self.num_envs, dtype=bool)
-        n = self.num_envs
-        for key, value in (*task.items(), *rewards.items()):
-            if type(value) is np.ndarray and value.shape[:1] == (n,):
-                info[key] = value.copy()  # the task state's arrays stay the env's own
-            else:
-                info[key] = np.full(n, value)
-            info[f"_{key}"] = mask
+        mask, masks, n = np.ones(self.num_envs, dtype=bool), self._info_masks, self.num_envs
+        for items, prefix in ((task.items(), ""), (rewards.items(), "reward_")):
+            for key, value in items:
+                key = prefix + key if prefix else key
+                if type(value) is np.ndarray and value.shape[:1] == (n,):
+                    info[key] = value.copy()
+                else:
+                    info[key] = np.full(n, value)
+                info[masks.get(key) or self._mask_key(key)] = mask
         info["physics_error"], info["_physics_error"] = errors, mask
         return info
+
+    def _mask_key(self, key: str) -> str:
+        self._info_masks[key] = mask = f"_{key}"
+        return mask
 
     def close_extras(self, **kwargs) -> None:
         # a constructor that raised (a bad argument) left no sub-envs, and Gymnasium's
@@ -405,6 +445,10 @@ def vector_env_class(env_class: type) -> type:
         "__init__": __init__, "__module__": env_class.__module__, "__qualname__": name,
         "__doc__": f"N ``{env_class.__name__}`` simulations in one ``mujoco.batch`` "
                    "(``hopper_envs.envs.vector.BatchedVectorEnv``)."})
+
+
+def _nothing() -> None:
+    pass
 
 
 def _rows(value, num_envs: int) -> np.ndarray:

@@ -146,44 +146,63 @@ class BatchRabbitPhysics(RabbitPhysics):
     """The per-step readers of ``RabbitPhysics`` over a ``mujoco.batch.Batch``: each returns
     ``(num_envs,)`` arrays (a leg argument is one leg per simulation) from the batch's
     bound ``qpos``, ``qvel``, ``sensordata``, ``xpos`` and ``actuator_force``, at the indices
-    the single env's physics looks up by name. Every reader copies: the bound arrays change
-    with the next batch call."""
+    the single env's physics looks up by name.
+
+    The bound arrays change with the next batch call, so the readers read a copy of each
+    field, taken at its first read after a batch call (``sync``: the vector env calls it
+    after each) and transposed to ``(dim, num_envs)``, so that a reader's array is one row
+    of it. The copies are read-only: a reader's array is never written in place, by the
+    task logic or by anything else."""
 
     def __init__(self, model: mujoco.MjModel, bound: dict[str, np.ndarray]):
         super().__init__(model, mujoco.MjData(model))
         self._b = bound
         self._rows = np.arange(len(bound["qpos"]))
+        self._columns: dict[str, np.ndarray] = {}
+
+    def sync(self) -> None:
+        """Forget the copies read since the last batch call (the batch changed)."""
+        self._columns = {}
+
+    def _field(self, name: str) -> np.ndarray:
+        """The read-only ``(dim, num_envs)`` copy of the bound field ``name`` as of the
+        latest batch call."""
+        out = self._columns.get(name)
+        if out is None:
+            out = self._b[name].T.copy()
+            out.flags.writeable = False
+            self._columns[name] = out
+        return out
 
     def hip_x(self):
-        return self._b["qpos"][:, self._qx].copy()
+        return self._field("qpos")[self._qx]
 
     def hip_height(self):
-        return self._b["qpos"][:, self._qz].copy()
+        return self._field("qpos")[self._qz]
 
     def hip_velocity(self):
-        v = self._b["qvel"]
-        return v[:, self._vx].copy(), v[:, self._vz].copy()
+        v = self._field("qvel")
+        return v[self._vx], v[self._vz]
 
     def torso_pitch(self):
-        return self._b["qpos"][:, self._qpitch].copy()
+        return self._field("qpos")[self._qpitch]
 
     def torso_pitch_rate(self):
-        return self._b["qvel"][:, self._vpitch].copy()
+        return self._field("qvel")[self._vpitch]
 
     def joint_angles(self):
-        q = self._b["qpos"]
-        return [q[:, i].copy() for i in self._q_joints]
+        q = self._field("qpos")
+        return [q[i] for i in self._q_joints]
 
     def joint_rates(self):
-        v = self._b["qvel"]
-        return [v[:, i].copy() for i in self._v_joints]
+        v = self._field("qvel")
+        return [v[i] for i in self._v_joints]
 
     def leg_joint_angles(self, leg):
-        q = self._b["qpos"]
+        q = self._field("qpos")
         (hip1, knee1), (hip2, knee2) = self._q_leg
         second = np.asarray(leg) == 1
-        return np.where(second, q[:, hip2], q[:, hip1]), np.where(second, q[:, knee2],
-                                                                  q[:, knee1])
+        return np.where(second, q[hip2], q[hip1]), np.where(second, q[knee2], q[knee1])
 
     def pinned_state(self, stance):
         """``(n, 5)`` pinned ``q`` and ``q_dot``, row ``i`` with leg ``stance[i]`` in stance."""
@@ -193,18 +212,18 @@ class BatchRabbitPhysics(RabbitPhysics):
                 self._b["qvel"][rows, np.asarray(self._v_pinned)[stance]])
 
     def joint_power(self):
-        torque, v = self._b["actuator_force"], self._b["qvel"]
-        total = np.zeros(len(self._rows))
-        for k, i in enumerate(self._v_joints):  # in actuator order, as the single env sums
-            total += np.abs(torque[:, k] * v[:, i])
+        torque, v = self._field("actuator_force"), self._field("qvel")
+        terms = np.abs(torque * v[self._v_joints])
+        total = terms[0]
+        for k in range(1, len(terms)):  # in actuator order, as the single env sums
+            total = total + terms[k]
         return total
 
     def foot_touch(self, leg):
-        sensors = self._b["sensordata"]
-        touch = np.where(np.asarray(leg) == 1, sensors[:, self._touch[1]],
-                         sensors[:, self._touch[0]])
+        sensors = self._field("sensordata")
+        touch = np.where(np.asarray(leg) == 1, sensors[self._touch[1]], sensors[self._touch[0]])
         return touch > 0.0
 
     def lowest_knee_height(self):
-        xpos = self._b["xpos"]
+        xpos = self._b["xpos"]  # read once a step: no copy of the field is kept
         return np.minimum(xpos[:, self._knee_bodies[0], 2], xpos[:, self._knee_bodies[1], 2])
