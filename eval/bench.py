@@ -29,6 +29,10 @@ timed again in turn with the native and batch figures:
 
 * ``native N``: the native vector env at N = 1, 16 and 64 sub-envs (the batch's threads,
   one per core);
+* ``native 64 paired``: the native vector env at N = 64 and the raw limit timed in turn
+  in chunks of 4 vector steps and the 256 raw steps of the same length (``time_paired``),
+  each chunk a few milliseconds, ``--repeats`` times: its ratio to raw is the median of
+  the timings' ratios, which share each moment of the machine's drift;
 * ``native 64 physics``: the native vector env at N = 64 counted over its ``Batch.step``
   calls alone (the same timing, without the task logic, resets and copies around them):
   the native env's ceiling on this machine, had its Python cost nothing;
@@ -137,16 +141,65 @@ def _random_actions(env, steps: int) -> np.ndarray:
 def time_raw(env, actions, resets=frozenset()) -> float:
     """Seconds per ``mj_step(nstep=frame_skip)``, resetting the env at the step indices in
     ``resets`` (where the env's own episodes ended) so both visit the same kind of states."""
+    env.reset(seed=0)
+    return _raw_steps(env, actions, resets, 0, len(actions)) / len(actions)
+
+
+def _raw_steps(env, actions, resets, start: int, stop: int) -> float:
+    """Seconds of the raw limit's steps ``start`` to ``stop`` of ``actions`` (``time_raw``),
+    from the env's state now."""
     u = env.unwrapped
     model, data, n = u.model, u.data, u.frame_skip
-    env.reset(seed=0)
     t = time.perf_counter()
-    for i, a in enumerate(actions):
-        data.ctrl[:] = a
+    for i in range(start, stop):
+        data.ctrl[:] = actions[i]
         mujoco.mj_step(model, data, nstep=n)
         if i in resets:
             env.reset()
-    return (time.perf_counter() - t) / len(actions)
+    return time.perf_counter() - t
+
+
+def _paired(first, second, chunks: int) -> tuple[float, float]:
+    """The total seconds of two timings run in turn, chunk by chunk: ``first(k)`` and then
+    ``second(k)`` run chunk ``k`` and return its seconds. Chunks of a few milliseconds put
+    the two in the same moments of this machine's drift, which a timing of each after the
+    other (``_rounds``) does not."""
+    a = b = 0.0
+    for k in range(chunks):
+        a += first(k)
+        b += second(k)
+    return a, b
+
+
+def time_paired(env_id: str, steps: int, n: int = 64, chunk: int = 4) -> tuple[float, float]:
+    """Seconds per step of the raw limit and of the native vector env at N = ``n``, timed
+    in turn (``_paired``) in chunks of ``chunk`` vector steps and the ``chunk * n`` raw steps
+    of the same length: ``(raw, native)``, each over about ``steps`` steps. The raw limit
+    replays ``time_raw``'s actions and resets, and the vector env ``time_vector``'s."""
+    env, venv = gym.make(env_id), gym.make_vec(env_id, num_envs=n)
+    rows = max(1, steps // n)
+    actions = _random_actions(env, rows * n)
+    resets: set[int] = set()
+    time_steps(env.unwrapped, actions, resets=resets)
+    rng = np.random.default_rng(0)
+    vector_actions = rng.uniform(-1, 1, size=(rows,) + venv.action_space.shape).astype(
+        np.float32)
+    env.reset(seed=0)
+    venv.reset(seed=0)
+
+    def raw(k):
+        return _raw_steps(env, actions, resets, k * chunk * n, min(rows, (k + 1) * chunk) * n)
+
+    def native(k):
+        t = time.perf_counter()
+        for a in vector_actions[k * chunk:(k + 1) * chunk]:
+            venv.step(a)
+        return time.perf_counter() - t
+
+    seconds = _paired(raw, native, -(-rows // chunk))
+    env.close()
+    venv.close()
+    return seconds[0] / (rows * n), seconds[1] / (rows * n)
 
 
 def time_steps(env, actions, act=None, resets=None) -> float:
@@ -437,6 +490,10 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     rounds = _rounds(timers, repeats)
     rounds["native 64 physics"] = physics  # one per round, from the native 64 timer
     out = {"raw single env table": raw, **_figures(rounds)}
+    paired = [time_paired(env_id, steps) for _ in range(repeats)]  # (raw, native) seconds
+    out["native 64 paired"] = 1.0 / min(native for _, native in paired)
+    out["native 64 paired/raw rounds"] = [r / native for r, native in paired]
+    out["native 64 paired/raw"] = float(np.median(out["native 64 paired/raw rounds"]))
     env.close()
     for name, cls in (("sync 16", SyncVectorEnv), ("async 16", AsyncVectorEnv)):
         venv = cls([lambda: gym.make(env_id)] * 16)
@@ -529,7 +586,8 @@ def main(argv=None) -> int:
                 vector[env_id] = bench_vector(env_id, results[env_id]["raw"], args.steps,
                                               args.repeats, args.ppo_steps, args.policy)
     if vector:
-        columns = ("native 1", "native 16", "native 64", "native 64 physics", "batch 64",
+        columns = ("native 1", "native 16", "native 64", "native 64 paired",
+                   "native 64 physics", "batch 64",
                    "sync 16", "async 16",
                    "residual 64", "ppo dummy", "ppo native", "ppo native 64",
                    "ppo residual", "ppo residual 16")
@@ -540,7 +598,8 @@ def main(argv=None) -> int:
             cells = [f"{r[k]:,.0f} ({_ratio_to_raw(r, k):.2f})" if k in r else "-"
                      for k in columns]
             print(f"| {env_id.split('/')[-1]} | " + " | ".join(cells) + " |")
-        spread = ("native 16", "native 64", "native 64 physics", "batch 64")
+        spread = ("native 16", "native 64", "native 64 paired", "native 64 physics",
+                  "batch 64")
         print("\nx raw, lowest-highest over the rounds (the table gives their median):\n\n"
               "| env (vector) | " + " | ".join(spread) + " |\n|---|" + "---|" * len(spread))
         for env_id, r in vector.items():

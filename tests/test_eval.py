@@ -187,7 +187,8 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
           "1", "--ppo-steps", "64", "--eval-episodes", "1", "--json", str(out))
     results = json.loads(out.read_text())
     vector = results["vector"]["hopper_envs/VerticalHop-v0"]
-    for key in ("raw", "raw single env table", "native 64", "native 64 physics",
+    for key in ("raw", "raw single env table", "native 64", "native 64 paired",
+                "native 64 physics",
                 "batch 64", "async 16",
                 "residual 64", "ppo dummy",
                 "ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
@@ -237,6 +238,40 @@ def test_bench_ratios_are_the_median_of_each_rounds_ratio():
     assert figures["env/raw"] == 0.5
     assert figures["env/raw rounds"] == [0.5, 0.125, 0.5]  # every round's, in order
     assert "raw/raw" not in figures and "raw/raw rounds" not in figures
+
+
+def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():
+    from eval.bench import _paired
+
+    calls = []
+
+    def timer(name, seconds):
+        def run(k):
+            calls.append((name, k))
+            return seconds[k]
+        return run
+
+    raw, native = _paired(timer("raw", [0.1, 0.2, 0.3]), timer("native", [0.4, 0.5, 0.6]), 3)
+    assert calls == [("raw", 0), ("native", 0), ("raw", 1), ("native", 1), ("raw", 2),
+                     ("native", 2)]
+    assert (raw, native) == (0.1 + 0.2 + 0.3, 0.4 + 0.5 + 0.6)
+
+
+def test_bench_paired_timing_covers_the_steps_of_both(monkeypatch):
+    from eval import bench
+
+    counted = []
+    raw_steps = bench._raw_steps
+
+    def counting_raw(env, actions, resets, start, stop):
+        counted.append(stop - start)
+        return raw_steps(env, actions, resets, start, stop)
+
+    monkeypatch.setattr(bench, "_raw_steps", counting_raw)
+    raw, native = bench.time_paired("hopper_envs/VerticalHop-v0", 120, n=8, chunk=4)
+    # 120 // 8 = 15 vector steps of 8 sub-envs: four chunks, the last of 3 vector steps
+    assert counted == [32, 32, 32, 24]
+    assert raw > 0 and native > 0
 
 
 def test_bench_spread_is_the_lowest_and_highest_round_ratio():
