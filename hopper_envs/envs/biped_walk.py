@@ -431,8 +431,8 @@ class _SubEnvPushes:
     generator), with the forces written into the batch's ``xfrc_applied``. Their times and
     forces are held as arrays (``refresh`` re-reads them after resets), so that a step
     advances only the schedules whose push starts or ends in it, exactly as each single
-    env's ``PushSchedule.update`` would; ``force`` and ``count`` are their values as
-    arrays."""
+    env's ``PushSchedule.update`` would, and a step before the earliest such time (``_due``)
+    changes nothing; ``force`` and ``count`` are their values as arrays."""
 
     def __init__(self, envs: list, time: np.ndarray, xfrc_applied: np.ndarray, body: int):
         self._envs, self._time, self._xfrc, self._body = envs, time, xfrc_applied, body
@@ -446,17 +446,28 @@ class _SubEnvPushes:
                 pushes = self._envs[i]._pushes
                 self._next[i], self._end[i] = pushes.next_start, pushes.end
                 self._force[i], self._count[i] = pushes.force, pushes.count
-            return
-        schedules = [env._pushes for env in self._envs]
-        self._next = np.array([p.next_start for p in schedules], dtype=float)
-        self._end = np.array([p.end for p in schedules], dtype=float)
-        self._force = np.array([p.force for p in schedules], dtype=float)
-        self._count = np.array([p.count for p in schedules])
+                self._xfrc[i, self._body, 0] = pushes.force
+        else:
+            schedules = [env._pushes for env in self._envs]
+            self._next = np.array([p.next_start for p in schedules], dtype=float)
+            self._end = np.array([p.end for p in schedules], dtype=float)
+            self._force = np.array([p.force for p in schedules], dtype=float)
+            self._count = np.array([p.count for p in schedules])
+            self._xfrc[:, self._body, 0] = self._force
+        self._set_due()
+
+    def _set_due(self) -> None:
+        """The earliest time at which a schedule starts or ends a push: before it, a step
+        changes no schedule and no force."""
+        ending = self._end[self._force != 0.0]
+        self._due = min(float(self._next.min()), float(ending.min()) if len(ending) else np.inf)
 
     def update(self) -> None:
         if not self._enabled:  # the forces stay 0
             return
         time = self._time
+        if time.max() < self._due:  # no push starts or ends in this step
+            return
         starts = time >= self._next
         ends = ~starts & (time >= self._end) & (self._force != 0.0)
         for i in np.flatnonzero(starts | ends):  # else the schedule does not change
@@ -466,6 +477,7 @@ class _SubEnvPushes:
             self._next[i], self._end[i] = pushes.next_start, pushes.end
             self._force[i], self._count[i] = pushes.force, pushes.count
         self._xfrc[:, self._body, 0] = self._force
+        self._set_due()
 
     @property
     def force(self) -> np.ndarray:

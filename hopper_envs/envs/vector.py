@@ -405,18 +405,26 @@ class BatchedVectorEnv(VectorEnv):
               errors: np.ndarray) -> dict[str, Any]:
         """The step's info: the task's and the reward terms' (``rewards`` by term name,
         reported as ``reward_<term>``) values as ``(num_envs,)`` arrays (copies: the task
-        state's arrays stay the env's own), each with its ``_<key>`` mask, and the
-        physics errors. The masks are one all-True array, new in each info."""
+        state's arrays stay the env's own; the float ones are the rows of one new array),
+        each with its ``_<key>`` mask, and the physics errors. The masks are one all-True
+        array, new in each info."""
         info: dict[str, Any] = {}
         mask, masks, n = np.ones(self.num_envs, dtype=bool), self._info_masks, self.num_envs
+        floats, float_keys = [], []
         for items, prefix in ((task.items(), ""), (rewards.items(), "reward_")):
             for key, value in items:
                 key = prefix + key if prefix else key
-                if type(value) is np.ndarray and value.shape[:1] == (n,):
-                    info[key] = value.copy()
-                else:
+                if type(value) is not np.ndarray or value.shape[:1] != (n,):
                     info[key] = np.full(n, value)
+                elif value.dtype == np.float64 and value.ndim == 1:
+                    info[key] = None  # its row of the copy below, in the keys' order
+                    floats.append(value)
+                    float_keys.append(key)
+                else:
+                    info[key] = value.copy()
                 info[masks.get(key) or self._mask_key(key)] = mask
+        if floats:
+            info.update(zip(float_keys, np.array(floats)))
         info["physics_error"], info["_physics_error"] = errors, mask
         return info
 
