@@ -50,6 +50,9 @@ timed again in turn with the native and batch figures:
   ``python -m train`` picks for it, and ``ppo residual 16``: the same on 16 native sub-envs
   with the recipe's rollout size. With an action repeat K, each agent step is K env steps
   and the figure counts env steps;
+* for each PPO figure, the share of its time in PPO's update (``PPO.train``), and the env
+  steps/s it would reach were its rollouts free (its rate over that share): how far a
+  faster env could take that recipe, in a table of its own;
 * ``residual 64``: the residual vector env (its baseline on the batch's arrays, else one
   per sub-env on a looped batch) at N = 64 with batched inference of a shipped residual
   policy (or a fresh PPO policy);
@@ -348,11 +351,13 @@ def time_batch(env_id: str, steps: int, n: int = 64) -> float:
 
 
 def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
-             config: dict | None = None) -> float:
+             config: dict | None = None, split: dict | None = None) -> float:
     """Seconds per env step of PPO learning ``steps`` env steps with the env's yml block
     (or ``config``, a run's ``config.yml``: with ``residual_scale``, a residual run, and
     with ``action_repeat``, each action held for that many env steps) on ``--vec vec``
-    (``n_envs`` sub-envs with the same rollout size, when given)."""
+    (``n_envs`` sub-envs with the same rollout size, when given). A dict ``split`` gets
+    ``"update"``: the share of that time in PPO's update (``PPO.train``), the rest being
+    the rollouts (``_update_share``)."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
@@ -381,11 +386,40 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
                 policy_kwargs=_expression(config.get("policy_kwargs", "dict()")), **kwargs)
     rollout = config["n_envs"] * config["n_steps"]  # agent steps
     total = max(rollout, steps // repeat // rollout * rollout)
+    updating = _TimedMethod(model, "train")
     t = time.perf_counter()
     model.learn(total_timesteps=total)
-    seconds = (time.perf_counter() - t) / (total * repeat)
+    elapsed = time.perf_counter() - t
     venv.close()
-    return seconds
+    if split is not None:
+        split["update"] = updating.seconds / elapsed
+    return elapsed / (total * repeat)
+
+
+class _TimedMethod:
+    """Replaces ``owner.<name>`` with a call that adds its seconds to ``seconds`` (an
+    instance attribute, which method lookup finds before the class's method)."""
+
+    def __init__(self, owner, name: str):
+        self._method, self.seconds = getattr(owner, name), 0.0
+        setattr(owner, name, self)
+
+    def __call__(self, *args, **kwargs):
+        t = time.perf_counter()
+        try:
+            return self._method(*args, **kwargs)
+        finally:
+            self.seconds += time.perf_counter() - t
+
+
+def _update_share(row: dict, name: str) -> str:
+    """``"<share> (<ceiling>)"`` of a PPO figure: the share of its time in PPO's update, and
+    the env steps/s it would reach were its rollouts free (its rate over that share), or
+    ``"-"``."""
+    share = row.get(f"{name} update share")
+    if not share:
+        return "-"
+    return f"{share:.0%} ({row[name] / share:,.0f})"
 
 
 def shipped_residual_runs(env_id: str, algo: str | None = None) -> list:
@@ -502,17 +536,21 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     if ppo and task(env_id).baseline is not None:
         out["residual 64"] = 1.0 / time_residual_vector(env_id, steps)
     if ppo:
-        out["ppo dummy"] = 1.0 / time_ppo(env_id, "dummy", ppo_steps)
-        out["ppo native"] = 1.0 / time_ppo(env_id, "native", ppo_steps)
-        out["ppo native 64"] = 1.0 / time_ppo(env_id, "native", ppo_steps, n_envs=64)
+        def ppo_figure(name, *args, **kwargs):
+            split: dict = {}
+            out[name] = 1.0 / time_ppo(env_id, *args, split=split, **kwargs)
+            out[f"{name} update share"] = split["update"]
+
+        ppo_figure("ppo dummy", "dummy", ppo_steps)
+        ppo_figure("ppo native", "native", ppo_steps)
+        ppo_figure("ppo native 64", "native", ppo_steps, n_envs=64)
         recipe = shipped_residual_config(env_id)
         if recipe is not None:
             from train.vec_env import default_vec
 
-            out["ppo residual"] = 1.0 / time_ppo(env_id, default_vec(env_id, recipe["n_envs"]),
-                                                 ppo_steps, config=recipe)
-            out["ppo residual 16"] = 1.0 / time_ppo(env_id, "native", ppo_steps, n_envs=16,
-                                                    config=recipe)
+            ppo_figure("ppo residual", default_vec(env_id, recipe["n_envs"]), ppo_steps,
+                       config=recipe)
+            ppo_figure("ppo residual 16", "native", ppo_steps, n_envs=16, config=recipe)
     return out
 
 
@@ -605,6 +643,15 @@ def main(argv=None) -> int:
         for env_id, r in vector.items():
             print(f"| {env_id.split('/')[-1]} | "
                   + " | ".join(_spread(r, k) for k in spread) + " |")
+        ppo_columns = ("ppo dummy", "ppo native", "ppo native 64", "ppo residual",
+                       "ppo residual 16")
+        if any(f"{k} update share" in r for r in vector.values() for k in ppo_columns):
+            print("\nPPO's update (PPO.train) as a share of its time, and in brackets the env "
+                  "steps/s were the rollouts free:\n\n| env (vector) | "
+                  + " | ".join(ppo_columns) + " |\n|---|" + "---|" * len(ppo_columns))
+            for env_id, r in vector.items():
+                print(f"| {env_id.split('/')[-1]} | "
+                      + " | ".join(_update_share(r, k) for k in ppo_columns) + " |")
         results["vector"] = vector
     if args.vector and args.policy and args.eval_episodes > 0:
         timings = {env_id: time_eval(env_id, args.eval_episodes)

@@ -193,6 +193,8 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
                 "residual 64", "ppo dummy",
                 "ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
         assert vector[key] > 0, key
+    for key in ("ppo dummy", "ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
+        assert 0 < vector[f"{key} update share"] < 1, key
     timed = results["eval_seconds"]["hopper_envs/VerticalHop-v0"]
     assert set(timed) == {"baseline", "ppo_clone", "ppo_residual", "ppo_scratch"}
     assert all(seconds > 0 for seconds in timed.values())
@@ -272,6 +274,22 @@ def test_bench_paired_timing_covers_the_steps_of_both(monkeypatch):
     # 120 // 8 = 15 vector steps of 8 sub-envs: four chunks, the last of 3 vector steps
     assert counted == [32, 32, 32, 24]
     assert raw > 0 and native > 0
+
+
+def test_bench_update_share_times_the_method_and_bounds_the_rate():
+    from eval.bench import _TimedMethod, _update_share
+
+    class Model:
+        def train(self, x):
+            return 2 * x
+
+    model = Model()
+    timed = _TimedMethod(model, "train")
+    assert model.train(3) == 6 and timed.seconds > 0  # passes through, and counts
+    # half of 1,000 env steps/s in the update: 2,000 were the rollouts free
+    assert _update_share({"ppo dummy": 1000.0, "ppo dummy update share": 0.5},
+                         "ppo dummy") == "50% (2,000)"
+    assert _update_share({"ppo dummy": 1000.0}, "ppo dummy") == "-"
 
 
 def test_bench_spread_is_the_lowest_and_highest_round_ratio():
