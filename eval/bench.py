@@ -52,7 +52,9 @@ timed again in turn with the native and batch figures:
   and the figure counts env steps;
 * for each PPO figure, the share of its time in PPO's update (``PPO.train``), and the env
   steps/s it would reach were its rollouts free (its rate over that share): how far a
-  faster env could take that recipe, in a table of its own;
+  faster env could take that recipe, in a table of its own; and each PPO figure against
+  ``ppo dummy``, in ``--ppo-repeats`` rounds that time every PPO figure in turn
+  (``bench_ppo``): the median of the rounds' ratios, and their lowest and highest;
 * ``residual 64``: the residual vector env (its baseline on the batch's arrays, else one
   per sub-env on a looped batch) at N = 64 with batched inference of a shipped residual
   policy (or a fresh PPO policy);
@@ -412,6 +414,15 @@ class _TimedMethod:
             self.seconds += time.perf_counter() - t
 
 
+def _to_dummy(row: dict, name: str) -> str:
+    """``"<ratio> (<lowest>-<highest>)"`` of a PPO figure against ``ppo dummy``
+    (``bench_ppo``), or ``"-"``."""
+    rounds = row.get(f"{name}/ppo dummy rounds")
+    if not rounds:
+        return "-"
+    return f"{row[f'{name}/ppo dummy']:.2f} ({min(rounds):.2f}-{max(rounds):.2f})"
+
+
 def _update_share(row: dict, name: str) -> str:
     """``"<share> (<ceiling>)"`` of a PPO figure: the share of its time in PPO's update, and
     the env steps/s it would reach were its rollouts free (its rate over that share), or
@@ -502,7 +513,7 @@ def per_step_ratio(timings: dict[str, dict[str, float]], name: str) -> float:
 
 
 def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: int,
-                 ppo: bool) -> dict:
+                 ppo: bool, ppo_repeats: int = 1) -> dict:
     from gymnasium.vector import AsyncVectorEnv, SyncVectorEnv
 
     # the raw limit again, timed in turn with the native vector env and the batch (the
@@ -536,21 +547,42 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     if ppo and task(env_id).baseline is not None:
         out["residual 64"] = 1.0 / time_residual_vector(env_id, steps)
     if ppo:
-        def ppo_figure(name, *args, **kwargs):
+        out.update(bench_ppo(env_id, ppo_steps, ppo_repeats))
+    return out
+
+
+def bench_ppo(env_id: str, steps: int, repeats: int = 1) -> dict:
+    """The PPO figures of the vector table (``time_ppo``), in ``repeats`` rounds that time
+    each in turn: each figure's best round, the share of its time in PPO's update (its
+    rounds' median) and its ratio to ``ppo dummy`` (the median of the rounds' ratios, under
+    ``"<figure>/ppo dummy"``; each round's under ``"<figure>/ppo dummy rounds"``)."""
+    from train.vec_env import default_vec
+
+    shares: dict[str, list[float]] = {}
+
+    def timer(name, *args, **kwargs):
+        def run():
             split: dict = {}
-            out[name] = 1.0 / time_ppo(env_id, *args, split=split, **kwargs)
-            out[f"{name} update share"] = split["update"]
+            seconds = time_ppo(env_id, *args, split=split, **kwargs)
+            shares.setdefault(name, []).append(split["update"])
+            return seconds
+        return run
 
-        ppo_figure("ppo dummy", "dummy", ppo_steps)
-        ppo_figure("ppo native", "native", ppo_steps)
-        ppo_figure("ppo native 64", "native", ppo_steps, n_envs=64)
-        recipe = shipped_residual_config(env_id)
-        if recipe is not None:
-            from train.vec_env import default_vec
-
-            ppo_figure("ppo residual", default_vec(env_id, recipe["n_envs"]), ppo_steps,
-                       config=recipe)
-            ppo_figure("ppo residual 16", "native", ppo_steps, n_envs=16, config=recipe)
+    timers = {"ppo dummy": timer("ppo dummy", "dummy", steps),
+              "ppo native": timer("ppo native", "native", steps),
+              "ppo native 64": timer("ppo native 64", "native", steps, n_envs=64)}
+    recipe = shipped_residual_config(env_id)
+    if recipe is not None:
+        timers["ppo residual"] = timer("ppo residual", default_vec(env_id, recipe["n_envs"]),
+                                       steps, config=recipe)
+        timers["ppo residual 16"] = timer("ppo residual 16", "native", steps, n_envs=16,
+                                          config=recipe)
+    rounds = _rounds(timers, repeats)
+    out: dict = {name: 1.0 / min(s) for name, s in rounds.items()}
+    out.update({f"{name} update share": float(np.median(s)) for name, s in shares.items()})
+    out.update({f"{name}/ppo dummy": r for name, r in _ratios(rounds, "ppo dummy").items()})
+    out.update({f"{name}/ppo dummy rounds": r
+                for name, r in _round_ratios(rounds, "ppo dummy").items()})
     return out
 
 
@@ -589,6 +621,9 @@ def main(argv=None) -> int:
                    help="skip the residual-with-policy figure (needs torch)")
     p.add_argument("--ppo-steps", type=int, default=65_536,
                    help="env steps of each PPO end-to-end timing")
+    p.add_argument("--ppo-repeats", type=int, default=1,
+                   help="rounds of the PPO timings, each timing every PPO figure in turn: "
+                        "their ratios to 'ppo dummy' are the rounds' median")
     p.add_argument("--no-vector", dest="vector", action="store_false",
                    help="skip the vector-env table")
     p.add_argument("--eval-episodes", type=int, default=20,
@@ -598,8 +633,8 @@ def main(argv=None) -> int:
                         "native vector env (needs the rllib extra)")
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
-    if args.steps < 10 or args.repeats < 1:
-        p.error("--steps must be >= 10 and --repeats >= 1")
+    if args.steps < 10 or args.repeats < 1 or args.ppo_repeats < 1:
+        p.error("--steps must be >= 10, and --repeats and --ppo-repeats >= 1")
     results = {}
     for env_id in args.env or hopper_envs.ENV_IDS:
         results[env_id] = bench_env(env_id, args.steps, args.repeats, args.policy)
@@ -622,7 +657,8 @@ def main(argv=None) -> int:
         for env_id in args.env or hopper_envs.ENV_IDS:
             if task(env_id).vector_entry_point:
                 vector[env_id] = bench_vector(env_id, results[env_id]["raw"], args.steps,
-                                              args.repeats, args.ppo_steps, args.policy)
+                                              args.repeats, args.ppo_steps, args.policy,
+                                              args.ppo_repeats)
     if vector:
         columns = ("native 1", "native 16", "native 64", "native 64 paired",
                    "native 64 physics", "batch 64",
@@ -652,6 +688,12 @@ def main(argv=None) -> int:
             for env_id, r in vector.items():
                 print(f"| {env_id.split('/')[-1]} | "
                       + " | ".join(_update_share(r, k) for k in ppo_columns) + " |")
+            print(f"\nPPO against `ppo dummy`, the median of {args.ppo_repeats} round(s)' "
+                  "ratios (lowest-highest):\n\n| env (vector) | "
+                  + " | ".join(ppo_columns[1:]) + " |\n|---|" + "---|" * len(ppo_columns[1:]))
+            for env_id, r in vector.items():
+                print(f"| {env_id.split('/')[-1]} | "
+                      + " | ".join(_to_dummy(r, k) for k in ppo_columns[1:]) + " |")
         results["vector"] = vector
     if args.vector and args.policy and args.eval_episodes > 0:
         timings = {env_id: time_eval(env_id, args.eval_episodes)

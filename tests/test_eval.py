@@ -195,6 +195,10 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
         assert vector[key] > 0, key
     for key in ("ppo dummy", "ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
         assert 0 < vector[f"{key} update share"] < 1, key
+    for key in ("ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
+        # one round (--ppo-repeats 1): its ratio is the two figures' own
+        assert vector[f"{key}/ppo dummy rounds"] == [vector[f"{key}/ppo dummy"]]
+        assert vector[f"{key}/ppo dummy"] == pytest.approx(vector[key] / vector["ppo dummy"])
     timed = results["eval_seconds"]["hopper_envs/VerticalHop-v0"]
     assert set(timed) == {"baseline", "ppo_clone", "ppo_residual", "ppo_scratch"}
     assert all(seconds > 0 for seconds in timed.values())
@@ -290,6 +294,31 @@ def test_bench_update_share_times_the_method_and_bounds_the_rate():
     assert _update_share({"ppo dummy": 1000.0, "ppo dummy update share": 0.5},
                          "ppo dummy") == "50% (2,000)"
     assert _update_share({"ppo dummy": 1000.0}, "ppo dummy") == "-"
+
+
+def test_bench_ppo_rounds_time_each_figure_in_turn_against_ppo_dummy(monkeypatch):
+    from eval import bench
+
+    calls = []
+    # round 2 ran in a slow spell: both figures took twice as long
+    seconds = {"dummy": iter([1e-3, 2e-3]), "native": iter([0.5e-3, 1e-3])}
+
+    def fake_ppo(env_id, vec, steps, n_envs=None, config=None, split=None):
+        calls.append((vec, n_envs))
+        split["update"] = 0.25
+        return next(seconds[vec]) if n_envs is None else 0.25e-3
+
+    monkeypatch.setattr(bench, "time_ppo", fake_ppo)
+    monkeypatch.setattr(bench, "shipped_residual_config", lambda env_id: None)
+    out = bench.bench_ppo("hopper_envs/VerticalHop-v0", 64, repeats=2)
+    assert calls == [("dummy", None), ("native", None), ("native", 64)] * 2  # in turn
+    assert out["ppo dummy"] == 1000.0 and out["ppo native"] == 2000.0  # the best rounds
+    assert out["ppo native/ppo dummy rounds"] == [2.0, 2.0]
+    assert out["ppo native 64/ppo dummy rounds"] == [4.0, 8.0]
+    assert out["ppo native 64/ppo dummy"] == 6.0  # the rounds' median
+    assert out["ppo dummy update share"] == 0.25
+    assert bench._to_dummy(out, "ppo native 64") == "6.00 (4.00-8.00)"
+    assert bench._to_dummy(out, "ppo residual") == "-"
 
 
 def test_bench_spread_is_the_lowest_and_highest_round_ratio():
