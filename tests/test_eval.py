@@ -265,18 +265,25 @@ def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():
 
 def test_bench_paired_timing_covers_the_steps_of_both(monkeypatch):
     from eval import bench
+    from hopper_envs.envs.vector import BatchedVectorEnv
 
-    counted = []
-    raw_steps = bench._raw_steps
+    raw_counted, native_counted = [], []
+    raw_steps, vector_step = bench._raw_steps, BatchedVectorEnv.step
 
     def counting_raw(env, actions, resets, start, stop):
-        counted.append(stop - start)
+        raw_counted.append(stop - start)
         return raw_steps(env, actions, resets, start, stop)
 
+    def counting_step(self, actions):
+        native_counted.append(len(actions))
+        return vector_step(self, actions)
+
     monkeypatch.setattr(bench, "_raw_steps", counting_raw)
+    monkeypatch.setattr(BatchedVectorEnv, "step", counting_step)
     raw, native = bench.time_paired("hopper_envs/VerticalHop-v0", 120, n=8, chunk=4)
     # 120 // 8 = 15 vector steps of 8 sub-envs: four chunks, the last of 3 vector steps
-    assert counted == [32, 32, 32, 24]
+    assert raw_counted == [32, 32, 32, 24]
+    assert native_counted == [8] * 15
     assert raw > 0 and native > 0
 
 

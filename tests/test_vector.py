@@ -117,6 +117,14 @@ def test_vector_env_with_domain_randomisation_is_n_single_envs(env_id):
                     max_episode_steps=120) >= 3 * 4
 
 
+def test_vector_biped_is_n_single_envs_through_frequent_pushes_and_resets_mid_push():
+    # a push of 0.1 s every 0.02-0.15 s and episodes of 40 steps (0.16 s): pushes start and
+    # end at most steps, and resets come in the middle of pushes
+    assert _compare("hopper_envs/BipedWalkHZDPerturbed-v0",
+                    dict(push_interval_range=(0.02, 0.15)), n=3, steps=300, seed=5,
+                    max_episode_steps=40) >= 3 * 7
+
+
 @pytest.mark.parametrize("env_id", NATIVE)
 def test_vector_env_declares_next_step_autoreset_and_info_masks(env_id):
     venv = gym.make_vec(env_id, num_envs=2)
@@ -183,9 +191,15 @@ def test_a_vector_env_whose_constructor_raised_closes_quietly():
     assert half_built.closed
 
 
+#: the first task, and the perturbed biped, whose batch physics keeps copies of the batch's
+#: fields between batch calls (BatchRabbitPhysics.sync)
+_FAULT_ENVS = [NATIVE[0], "hopper_envs/BipedWalkHZDPerturbed-v0"]
+
+
+@pytest.mark.parametrize("env_id", _FAULT_ENVS)
 @pytest.mark.parametrize("looped", [False, True])
-def test_a_diverged_sub_env_reports_physics_error_and_ends_alone(looped):
-    venv = gym.make_vec(NATIVE[0], num_envs=3, looped=looped)
+def test_a_diverged_sub_env_reports_physics_error_and_ends_alone(looped, env_id):
+    venv = gym.make_vec(env_id, num_envs=3, looped=looped)
     venv.reset(seed=0)
     actions = np.zeros(venv.action_space.shape, dtype=np.float32)
     obs0, *_ = venv.step(actions)
@@ -200,8 +214,9 @@ def test_a_diverged_sub_env_reports_physics_error_and_ends_alone(looped):
     venv.close()
 
 
-def test_reset_mask_resets_only_those_sub_envs():
-    venv = gym.make_vec(NATIVE[0], num_envs=3)
+@pytest.mark.parametrize("env_id", _FAULT_ENVS)
+def test_reset_mask_resets_only_those_sub_envs(env_id):
+    venv = gym.make_vec(env_id, num_envs=3)
     venv.reset(seed=0)
     a = np.full(venv.action_space.shape, 0.5, dtype=np.float32)
     for _ in range(20):
