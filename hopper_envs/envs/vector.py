@@ -129,11 +129,11 @@ class BatchedVectorEnv(VectorEnv):
         self._started = False
         self._active = np.ones(self.num_envs, dtype=bool)
         self._all_active = True
+        #: no sub-env's physics error: each step's errors start as a copy of it
         self._no_errors = np.full(self.num_envs, None, dtype=object)
         #: all True, read-only: every sub-env healthy in a step without a physics error
         self._all_true = np.ones(self.num_envs, dtype=bool)
         self._all_true.flags.writeable = False
-        self._info_masks: dict[str, str] = {}  # the info's ``_<key>`` mask keys, by key
 
     def set_active(self, mask) -> None:
         """Step only the sub-envs of ``mask`` (``(num_envs,)`` bools, all True by default):
@@ -261,7 +261,7 @@ class BatchedVectorEnv(VectorEnv):
             try:
                 self.batch.step(ids, nstep=self.frame_skip)
             except mujoco.batch.SimulationError as exc:
-                errors = np.full(n, None, dtype=object)
+                errors = self._no_errors.copy()
                 for sim in exc.ids:
                     errors[sim] = f"MuJoCo error: {self.batch.error(int(sim))}"
         self._sync()
@@ -271,7 +271,7 @@ class BatchedVectorEnv(VectorEnv):
         diverged = stepping & late
         if diverged.any():
             if errors is None:
-                errors = np.full(n, None, dtype=object)
+                errors = self._no_errors.copy()
             for sim in np.flatnonzero(diverged):
                 if errors[sim] is None:
                     errors[sim] = self._divergence(int(sim))
@@ -409,11 +409,11 @@ class BatchedVectorEnv(VectorEnv):
         each with its ``_<key>`` mask, and the physics errors. The masks are one all-True
         array, new in each info."""
         info: dict[str, Any] = {}
-        mask, masks, n = np.ones(self.num_envs, dtype=bool), self._info_masks, self.num_envs
+        mask, n = np.ones(self.num_envs, dtype=bool), self.num_envs
         floats, float_keys = [], []
         for items, prefix in ((task.items(), ""), (rewards.items(), "reward_")):
             for key, value in items:
-                key = prefix + key if prefix else key
+                key = prefix + key
                 if type(value) is not np.ndarray or value.shape[:1] != (n,):
                     info[key] = np.full(n, value)
                 elif value.dtype == np.float64 and value.ndim == 1:
@@ -422,15 +422,11 @@ class BatchedVectorEnv(VectorEnv):
                     float_keys.append(key)
                 else:
                     info[key] = value.copy()
-                info[masks.get(key) or self._mask_key(key)] = mask
+                info["_" + key] = mask
         if floats:
             info.update(zip(float_keys, np.array(floats)))
         info["physics_error"], info["_physics_error"] = errors, mask
         return info
-
-    def _mask_key(self, key: str) -> str:
-        self._info_masks[key] = mask = f"_{key}"
-        return mask
 
     def close_extras(self, **kwargs) -> None:
         # a constructor that raised (a bad argument) left no sub-envs, and Gymnasium's
