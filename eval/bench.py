@@ -118,15 +118,17 @@ def _ratios(rounds: dict[str, list[float]], base: str = "raw") -> dict[str, floa
     return {name: float(np.median(r)) for name, r in _round_ratios(rounds, base).items()}
 
 
-def _figures(rounds: dict[str, list[float]]) -> dict[str, float | list[float]]:
+def _figures(rounds: dict[str, list[float]], base: str = "raw"
+             ) -> dict[str, float | list[float]]:
     """The figures of a ``_rounds`` record: each timer's steps/s, the best of its rounds,
-    and, where the record has a ``raw`` timer, each other one's ``_ratios`` to it under
-    ``"<name>/raw"`` and the ratio of every round under ``"<name>/raw rounds"`` (their
-    spread is this machine's noise on the ratio)."""
+    and, where the record has a ``base`` timer (``raw`` by default), each other one's
+    ``_ratios`` to it under ``"<name>/<base>"`` and the ratio of every round under
+    ``"<name>/<base> rounds"`` (their spread is this machine's noise on the ratio)."""
     out = {name: 1.0 / min(s) for name, s in rounds.items()}
-    if "raw" in rounds:
-        out.update({f"{name}/raw": r for name, r in _ratios(rounds).items()})
-        out.update({f"{name}/raw rounds": r for name, r in _round_ratios(rounds).items()})
+    if base in rounds:
+        out.update({f"{name}/{base}": r for name, r in _ratios(rounds, base).items()})
+        out.update({f"{name}/{base} rounds": r
+                    for name, r in _round_ratios(rounds, base).items()})
     return out
 
 
@@ -182,13 +184,11 @@ def time_paired(env_id: str, steps: int, n: int = 64, chunk: int = 4) -> tuple[f
     of the same length: ``(raw, native)``, each over about ``steps`` steps. The raw limit
     replays ``time_raw``'s actions and resets, and the vector env ``time_vector``'s."""
     env, venv = gym.make(env_id), gym.make_vec(env_id, num_envs=n)
-    rows = max(1, steps // n)
+    vector_actions = _vector_actions(venv, steps)
+    rows = len(vector_actions)
     actions = _random_actions(env, rows * n)
     resets: set[int] = set()
     time_steps(env.unwrapped, actions, resets=resets)
-    rng = np.random.default_rng(0)
-    vector_actions = rng.uniform(-1, 1, size=(rows,) + venv.action_space.shape).astype(
-        np.float32)
     env.reset(seed=0)
     venv.reset(seed=0)
 
@@ -303,13 +303,19 @@ class _TimedBatch:
         return getattr(self._batch, name)
 
 
+def _vector_actions(venv, steps: int) -> np.ndarray:
+    """The seeded random actions in [-1, 1] of about ``steps`` sub-env steps of the vector
+    env ``venv``: ``(steps // num_envs, num_envs, nu)`` (at least one row)."""
+    rng = np.random.default_rng(0)
+    return rng.uniform(-1, 1, size=(max(1, steps // venv.num_envs),)
+                       + venv.action_space.shape).astype(np.float32)
+
+
 def time_vector(venv, steps: int, physics: list | None = None) -> float:
     """Seconds per env step (sub-env steps) of a Gymnasium vector env on random actions.
     With a list ``physics`` (a native vector env only), the seconds per env step spent
     in its ``Batch.step`` calls, the physics, are appended to it."""
-    rng = np.random.default_rng(0)
-    actions = rng.uniform(-1, 1, size=(max(1, steps // venv.num_envs),)
-                          + venv.action_space.shape).astype(np.float32)
+    actions = _vector_actions(venv, steps)
     venv.reset(seed=0)
     if physics is not None:
         timed = venv.batch = _TimedBatch(venv.batch)
@@ -577,12 +583,8 @@ def bench_ppo(env_id: str, steps: int, repeats: int = 1) -> dict:
                                        steps, config=recipe)
         timers["ppo residual 16"] = timer("ppo residual 16", "native", steps, n_envs=16,
                                           config=recipe)
-    rounds = _rounds(timers, repeats)
-    out: dict = {name: 1.0 / min(s) for name, s in rounds.items()}
+    out = _figures(_rounds(timers, repeats), base="ppo dummy")
     out.update({f"{name} update share": float(np.median(s)) for name, s in shares.items()})
-    out.update({f"{name}/ppo dummy": r for name, r in _ratios(rounds, "ppo dummy").items()})
-    out.update({f"{name}/ppo dummy rounds": r
-                for name, r in _round_ratios(rounds, "ppo dummy").items()})
     return out
 
 
