@@ -39,6 +39,12 @@ timed again in turn with the native and batch figures:
 * ``batch 64``: the physics alone, its ceiling: ``Batch.step(nstep=frame_skip)`` of 64
   simulations of the env's model on random controls, restarted from the start keyframe
   every 100 steps, with no task logic, per-env resets or copies (``time_batch``);
+* ``native 64 python``: the native N = 64 timing less its ``Batch.step`` calls, the task
+  logic, resets and copies alone: its ceiling had its physics cost nothing; and ``native
+  64 bound``: that Python plus ``batch 64``'s physics, what the native env would reach
+  with its physics as fast as the batch runs alone (``_python_and_bound``, round by round).
+  On 2 cores the batch's threads take the physics to about 2 x raw at most, so a target
+  above the bound needs less Python, or more cores;
 * ``sync 16``, ``async 16``: Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` of 16
   single envs;
 * ``ppo dummy``, ``ppo native``: PPO end to end (rollouts and updates) with the env's yml
@@ -540,6 +546,7 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     timers["batch 64"] = lambda: time_batch(env_id, steps)
     rounds = _rounds(timers, repeats)
     rounds["native 64 physics"] = physics  # one per round, from the native 64 timer
+    rounds.update(_python_and_bound(rounds))
     out = {"raw single env table": raw, **_figures(rounds)}
     paired = [time_paired(env_id, steps) for _ in range(repeats)]  # (raw, native) seconds
     out["native 64 paired"] = 1.0 / min(native for _, native in paired)
@@ -555,6 +562,22 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int, ppo_steps: i
     if ppo:
         out.update(bench_ppo(env_id, ppo_steps, ppo_repeats))
     return out
+
+
+def _python_and_bound(rounds: dict[str, list[float]]) -> dict[str, list[float]]:
+    """Two figures derived, round by round, from ``native 64``, ``native 64 physics`` and
+    ``batch 64`` (seconds per env step):
+
+    * ``native 64 python``: the native step's time outside its ``Batch.step`` calls (the
+      task logic, resets and copies): the rate the native env would reach were its
+      physics free;
+    * ``native 64 bound``: that time plus ``batch 64``'s, the physics alone at its fastest
+      on this machine: what the native env would reach with its Python as timed and its
+      physics as fast as the batch runs on its own. A target above it takes less Python
+      (or more cores for the batch's threads), not a faster day."""
+    python = [n - p for n, p in zip(rounds["native 64"], rounds["native 64 physics"])]
+    return {"native 64 python": python,
+            "native 64 bound": [b + t for b, t in zip(rounds["batch 64"], python)]}
 
 
 def bench_ppo(env_id: str, steps: int, repeats: int = 1) -> dict:
@@ -663,7 +686,7 @@ def main(argv=None) -> int:
                                               args.ppo_repeats)
     if vector:
         columns = ("native 1", "native 16", "native 64", "native 64 paired",
-                   "native 64 physics", "batch 64",
+                   "native 64 physics", "batch 64", "native 64 python", "native 64 bound",
                    "sync 16", "async 16",
                    "residual 64", "ppo dummy", "ppo native", "ppo native 64",
                    "ppo residual", "ppo residual 16")
@@ -675,7 +698,7 @@ def main(argv=None) -> int:
                      for k in columns]
             print(f"| {env_id.split('/')[-1]} | " + " | ".join(cells) + " |")
         spread = ("native 16", "native 64", "native 64 paired", "native 64 physics",
-                  "batch 64")
+                  "batch 64", "native 64 python", "native 64 bound")
         print("\nx raw, lowest-highest over the rounds (the table gives their median):\n\n"
               "| env (vector) | " + " | ".join(spread) + " |\n|---|" + "---|" * len(spread))
         for env_id, r in vector.items():

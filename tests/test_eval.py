@@ -188,7 +188,7 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
     results = json.loads(out.read_text())
     vector = results["vector"]["hopper_envs/VerticalHop-v0"]
     for key in ("raw", "raw single env table", "native 64", "native 64 paired",
-                "native 64 physics",
+                "native 64 physics", "native 64 python", "native 64 bound",
                 "batch 64", "async 16",
                 "residual 64", "ppo dummy",
                 "ppo native", "ppo native 64", "ppo residual", "ppo residual 16"):
@@ -244,6 +244,23 @@ def test_bench_ratios_are_the_median_of_each_rounds_ratio():
     assert figures["env/raw"] == 0.5
     assert figures["env/raw rounds"] == [0.5, 0.125, 0.5]  # every round's, in order
     assert "raw/raw" not in figures and "raw/raw rounds" not in figures
+
+
+def test_bench_native_python_and_bound_are_derived_round_by_round():
+    from eval.bench import _figures, _python_and_bound
+
+    # seconds per env step in two rounds: the native step, its physics, the batch alone
+    rounds = {"raw": [4.0, 8.0], "native 64": [3.0, 5.0], "native 64 physics": [2.0, 4.0],
+              "batch 64": [1.5, 2.0]}
+    derived = _python_and_bound(rounds)
+    assert derived == {"native 64 python": [1.0, 1.0], "native 64 bound": [2.5, 3.0]}
+    figures = _figures({**rounds, **derived})
+    assert figures["native 64 python/raw rounds"] == [4.0, 8.0]
+    assert figures["native 64 bound/raw rounds"] == [1.6, 8.0 / 3.0]
+    # the bound never reads above the physics alone, nor above the Python alone
+    for k in range(2):
+        assert derived["native 64 bound"][k] > max(rounds["batch 64"][k],
+                                                   derived["native 64 python"][k])
 
 
 def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():
