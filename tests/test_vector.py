@@ -137,6 +137,48 @@ def test_vector_env_declares_next_step_autoreset_and_info_masks(env_id):
     venv.close()
 
 
+def _wrapped(venv):
+    """``venv`` in Gymnasium's vector wrappers, as a training script stacks them."""
+    from gymnasium.wrappers import vector as vector_wrappers
+
+    venv = vector_wrappers.RecordEpisodeStatistics(venv)
+    venv = vector_wrappers.ClipAction(venv)
+    venv = vector_wrappers.NormalizeObservation(venv)
+    return vector_wrappers.NormalizeReward(venv)
+
+
+@pytest.mark.parametrize("env_id", ["hopper_envs/ForwardHop-v0",
+                                    "hopper_envs/BipedWalkHZDPerturbed-v0"])
+def test_gymnasium_vector_wrappers_give_on_the_native_env_what_they_give_on_sync(env_id):
+    n = 3
+    native = _wrapped(gym.make_vec(env_id, num_envs=n, max_episode_steps=60))
+    sync = _wrapped(gym.make_vec(env_id, num_envs=n, vectorization_mode="sync",
+                                 max_episode_steps=60))
+    assert isinstance(native.unwrapped, BatchedVectorEnv)
+    assert not isinstance(sync.unwrapped, BatchedVectorEnv)
+    rng = np.random.default_rng(7)
+    obs_n, _ = native.reset(seed=3)
+    obs_s, _ = sync.reset(seed=3)
+    assert np.array_equal(obs_n, obs_s)
+    episodes = 0
+    for _ in range(200):
+        actions = rng.uniform(-1.5, 1.5, size=native.action_space.shape)  # ClipAction clips
+        out_n, out_s = native.step(actions), sync.step(actions)
+        for a, b in zip(out_n[:4], out_s[:4]):  # normalised obs and rewards, the flags
+            assert np.array_equal(a, b)
+        info_n, info_s = out_n[4], out_s[4]
+        assert ("episode" in info_n) == ("episode" in info_s)
+        if "episode" in info_n:
+            assert np.array_equal(info_n["_episode"], info_s["_episode"])
+            done = info_n["_episode"]
+            for key in ("r", "l"):  # "t" is the wall clock
+                assert np.array_equal(info_n["episode"][key][done], info_s["episode"][key][done])
+            episodes += int(done.sum())
+    assert episodes >= n  # every sub-env ended an episode, through the time limit at least
+    native.close()
+    sync.close()
+
+
 @pytest.mark.parametrize("env_id", NATIVE)
 def test_bad_actions_raise_and_change_nothing(env_id):
     venv = gym.make_vec(env_id, num_envs=2)
