@@ -42,9 +42,8 @@ timed again in turn with the native and batch figures:
 * ``native 64 python``: the native N = 64 timing less its ``Batch.step`` calls, the task
   logic, resets and copies alone: its ceiling had its physics cost nothing; and ``native
   64 bound``: that Python plus ``batch 64``'s physics, what the native env would reach
-  with its physics as fast as the batch runs alone (``_python_and_bound``, round by round).
-  On 2 cores the batch's threads take the physics to about 2 x raw at most, so a target
-  above the bound needs less Python, or more cores;
+  with its physics as fast as the batch runs alone (``_python_and_bound``, round by round):
+  an estimate, which ``native 64`` beats where its own physics ran faster than ``batch 64``;
 * ``sync 16``, ``async 16``: Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` of 16
   single envs;
 * ``ppo dummy``, ``ppo native``: PPO end to end (rollouts and updates) with the env's yml
@@ -571,10 +570,10 @@ def _python_and_bound(rounds: dict[str, list[float]]) -> dict[str, list[float]]:
     * ``native 64 python``: the native step's time outside its ``Batch.step`` calls (the
       task logic, resets and copies): the rate the native env would reach were its
       physics free;
-    * ``native 64 bound``: that time plus ``batch 64``'s, the physics alone at its fastest
-      on this machine: what the native env would reach with its Python as timed and its
-      physics as fast as the batch runs on its own. A target above it takes less Python
-      (or more cores for the batch's threads), not a faster day."""
+    * ``native 64 bound``: that time plus ``batch 64``'s, the physics alone on its own
+      states: what the native env would reach with its Python as timed and its physics as
+      fast as the batch runs on its own (an estimate: ``native 64`` beats it where its own
+      physics ran faster than ``batch 64``)."""
     python = [n - p for n, p in zip(rounds["native 64"], rounds["native 64 physics"])]
     return {"native 64 python": python,
             "native 64 bound": [b + t for b, t in zip(rounds["batch 64"], python)]}

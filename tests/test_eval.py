@@ -179,6 +179,8 @@ def test_bench_prints_every_env_and_gymnasium_hopper():
     done = _eval("bench", "--steps", "200", "--repeats", "1", "--no-policy")
     assert "VerticalHop-v0" in done.stdout and "Hopper-v5" in done.stdout
     assert "| env (vector) |" in done.stdout and "native 64" in done.stdout
+    header = next(line for line in done.stdout.splitlines() if line.startswith("| env (vector)"))
+    assert "native 64 python" in header and "native 64 bound" in header
 
 
 def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
@@ -250,17 +252,15 @@ def test_bench_native_python_and_bound_are_derived_round_by_round():
     from eval.bench import _figures, _python_and_bound
 
     # seconds per env step in two rounds: the native step, its physics, the batch alone
-    rounds = {"raw": [4.0, 8.0], "native 64": [3.0, 5.0], "native 64 physics": [2.0, 4.0],
-              "batch 64": [1.5, 2.0]}
+    rounds = {"raw": [4.0, 8.0], "native 64": [3.0, 5.0], "native 64 physics": [2.0, 3.5],
+              "batch 64": [1.5, 2.5]}
     derived = _python_and_bound(rounds)
-    assert derived == {"native 64 python": [1.0, 1.0], "native 64 bound": [2.5, 3.0]}
+    # each round's own figures, not the best ones (min - min would give 1.0 twice)
+    assert derived == {"native 64 python": [1.0, 1.5], "native 64 bound": [2.5, 4.0]}
     figures = _figures({**rounds, **derived})
-    assert figures["native 64 python/raw rounds"] == [4.0, 8.0]
-    assert figures["native 64 bound/raw rounds"] == [1.6, 8.0 / 3.0]
-    # the bound never reads above the physics alone, nor above the Python alone
-    for k in range(2):
-        assert derived["native 64 bound"][k] > max(rounds["batch 64"][k],
-                                                   derived["native 64 python"][k])
+    assert figures["native 64 python/raw rounds"] == [4.0, 8.0 / 1.5]
+    assert figures["native 64 bound/raw rounds"] == [1.6, 2.0]
+    assert figures["native 64 bound/raw"] == 1.8  # the median of the rounds' ratios
 
 
 def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():

@@ -160,7 +160,7 @@ def test_gymnasium_vector_wrappers_give_on_the_native_env_what_they_give_on_sync
     obs_n, _ = native.reset(seed=3)
     obs_s, _ = sync.reset(seed=3)
     assert np.array_equal(obs_n, obs_s)
-    episodes = 0
+    episodes = np.zeros(n, dtype=int)  # by sub-env
     for _ in range(200):
         actions = rng.uniform(-1.5, 1.5, size=native.action_space.shape)  # ClipAction clips
         out_n, out_s = native.step(actions), sync.step(actions)
@@ -173,8 +173,8 @@ def test_gymnasium_vector_wrappers_give_on_the_native_env_what_they_give_on_sync
             done = info_n["_episode"]
             for key in ("r", "l"):  # "t" is the wall clock
                 assert np.array_equal(info_n["episode"][key][done], info_s["episode"][key][done])
-            episodes += int(done.sum())
-    assert episodes >= n  # every sub-env ended an episode, through the time limit at least
+            episodes += done
+    assert (episodes >= 3).all()  # 200 steps: every sub-env ends 3 episodes of 60 at least
     native.close()
     sync.close()
 
