@@ -443,10 +443,8 @@ class _SubEnvPushes:
         """Re-read the schedules of the sub-envs ``ids`` (None: every sub-env's)."""
         if ids is not None:
             for i in ids:
-                pushes = self._envs[i]._pushes
-                self._next[i], self._end[i] = pushes.next_start, pushes.end
-                self._force[i], self._count[i] = pushes.force, pushes.count
-                self._xfrc[i, self._body, 0] = pushes.force
+                self._read(i)
+                self._xfrc[i, self._body, 0] = self._force[i]
         else:
             schedules = [env._pushes for env in self._envs]
             self._next = np.array([p.next_start for p in schedules], dtype=float)
@@ -455,6 +453,12 @@ class _SubEnvPushes:
             self._count = np.array([p.count for p in schedules])
             self._xfrc[:, self._body, 0] = self._force
         self._set_due()
+
+    def _read(self, i: int) -> None:
+        """Copy sub-env ``i``'s schedule into the arrays."""
+        pushes = self._envs[i]._pushes
+        self._next[i], self._end[i] = pushes.next_start, pushes.end
+        self._force[i], self._count[i] = pushes.force, pushes.count
 
     def _set_due(self) -> None:
         """The earliest time at which a schedule starts or ends a push: before it, a step
@@ -474,8 +478,7 @@ class _SubEnvPushes:
             env = self._envs[i]
             pushes = env._pushes
             pushes.update(env.np_random, float(time[i]), env.data, self._body)
-            self._next[i], self._end[i] = pushes.next_start, pushes.end
-            self._force[i], self._count[i] = pushes.force, pushes.count
+            self._read(i)
         self._xfrc[:, self._body, 0] = self._force
         self._set_due()
 
