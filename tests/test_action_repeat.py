@@ -74,7 +74,7 @@ def repeat_run(tmp_path_factory):
 
 
 def test_a_held_policy_plays_the_episode_the_wrapper_trains_on(repeat_run):
-    from train.policies import LearnedPolicy, make_env
+    from hopper_envs.train.policies import LearnedPolicy, make_env
 
     meta = json.loads((repeat_run / "run.json").read_text())
     assert meta["action_repeat"] == 5
@@ -107,7 +107,7 @@ def test_the_vector_action_repeat_is_n_action_repeat_envs_bit_for_bit(residual):
     # repeat of 7), and the time limit ends episodes inside one (truncation; the baseline
     # holds the residual env up for longer); the NEXT_STEP autoreset is done by hand on the
     # single envs
-    from baselines.residual import BaselineResidual, make_residual_vector
+    from hopper_envs.baselines.residual import BaselineResidual, make_residual_vector
 
     n, repeat, kwargs = 3, 7, dict(max_episode_steps=300 if residual else 100)
     if residual:
@@ -161,7 +161,7 @@ def test_training_with_an_action_repeat_on_native_and_dummy_gives_the_same_polic
     # the residual warm-up sets the scale through the action repeat's wrapper
     from stable_baselines3 import PPO
 
-    from train.train import main
+    from hopper_envs.train.train import main
 
     weights = []
     for vec in ("native", "dummy"):

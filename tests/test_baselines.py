@@ -4,9 +4,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import baselines
+from hopper_envs import baselines
 import hopper_envs
-from baselines import EnergyPumpingController, make_baseline
+from hopper_envs.baselines import EnergyPumpingController, make_baseline
 from hopper_envs.envs.vertical_hop import episode_metrics as vertical_hop
 from hopper_envs.wrappers import ResidualWrapper
 

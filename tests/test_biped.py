@@ -9,13 +9,13 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import hopper_envs  # noqa: F401
-from baselines import make_baseline
-from baselines.hzd import _generated as gen
-from baselines.hzd import poincare
-from baselines.hzd.controller import HZDGains, hzd_torque
-from baselines.hzd.design import evaluate
-from baselines.hzd.gait import C, GAITS, Gait, gait_for_speed, load_gaits
-from baselines.hzd.model import (NOMINAL, RELABEL, RabbitModel, mujoco_from_pinned,
+from hopper_envs.baselines import make_baseline
+from hopper_envs.baselines.hzd import _generated as gen
+from hopper_envs.baselines.hzd import poincare
+from hopper_envs.baselines.hzd.controller import HZDGains, hzd_torque
+from hopper_envs.baselines.hzd.design import evaluate
+from hopper_envs.baselines.hzd.gait import C, GAITS, Gait, gait_for_speed, load_gaits
+from hopper_envs.baselines.hzd.model import (NOMINAL, RELABEL, RabbitModel, mujoco_from_pinned,
                                  pinned_from_mujoco)
 from hopper_envs._assets import load_model
 from hopper_envs.envs.biped_walk import NOMINAL_PHASE_RANGE
@@ -315,7 +315,7 @@ def test_the_fall_penalty_costs_the_step_that_ends_the_episode_early():
 
 
 def test_the_analytic_torque_limit_is_the_actuators():
-    from baselines.hzd.model import ACTUATOR_TORQUE_LIMIT
+    from hopper_envs.baselines.hzd.model import ACTUATOR_TORQUE_LIMIT
 
     model = load_model("rabbit/scene.xml")
     np.testing.assert_array_equal(model.actuator_ctrlrange[:, 1], ACTUATOR_TORQUE_LIMIT)
@@ -353,7 +353,7 @@ def test_generated_model_over_rows_is_each_state_bit_for_bit():
     """``baselines.hzd.rows.over_rows``: the generated D(q) and H(q, q_dot) on a batch's
     rows equal the single state's, to the last bit (Python's x ** 2 and math.cos/sin, not
     numpy's, in both)."""
-    from baselines.hzd.rows import over_rows
+    from hopper_envs.baselines.hzd.rows import over_rows
 
     rng = np.random.default_rng(3)
     q, qd = rng.uniform(-1.5, 1.5, (200, 5)), rng.uniform(-6.0, 6.0, (200, 5))

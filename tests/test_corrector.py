@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import yaml
 
-import baselines
-import baselines.residual
-from train import policies
-from train.corrector import (CorrectorCollector, label_episode, terminal_error_key,
+from hopper_envs import baselines
+import hopper_envs.baselines.residual  # noqa: F401 (baselines.residual below)
+from hopper_envs.train import policies
+from hopper_envs.train.corrector import (CorrectorCollector, label_episode, terminal_error_key,
                              training_seeds)
 
 ENV = "hopper_envs/TailReorient3D-v0"

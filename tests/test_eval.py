@@ -39,7 +39,7 @@ def test_eval_cli_writes_json_with_summary(tmp_path, policy):
 
 
 def test_shipped_policies_load_and_run(tmp_path):
-    from train.policies import run_folders, shipped_runs
+    from hopper_envs.train.policies import run_folders, shipped_runs
 
     import hopper_envs
 
@@ -88,7 +88,7 @@ def test_eval_json_holds_a_record_per_env_and_policy(tmp_path):
     _eval("--env", "hopper_envs/ForwardHop-v0", "--policy", "shipped", "--policy", "baseline",
           "--episodes", "1", "--json", str(out), "--no-progress")
     records = json.loads(out.read_text())
-    from train.policies import shipped_runs
+    from hopper_envs.train.policies import shipped_runs
 
     expected = [run.name for run in shipped_runs("hopper_envs/ForwardHop-v0")] + ["baseline"]
     assert [r["policy"] for r in records] == expected and len(expected) >= 3
@@ -118,7 +118,7 @@ def test_eval_takes_a_checkpoint_of_a_run(tmp_path):
     evaluated with its own normalisation statistics and the run's recipe."""
     import shutil
 
-    from train.policies import run_folders, shipped_runs
+    from hopper_envs.train.policies import run_folders, shipped_runs
 
     shipped = run_folders(shipped_runs("hopper_envs/VerticalHop-v0")[0])[0]
     run = tmp_path / "run"
@@ -156,8 +156,8 @@ def test_eval_names_a_bad_policy_in_one_line(tmp_path):
 
 def test_default_policies_of_an_env_without_shipped_runs_are_the_baseline(monkeypatch,
                                                                          tmp_path, capsys):
-    from eval import evaluate
-    from train import policies
+    from hopper_envs.eval import evaluate
+    from hopper_envs.train import policies
 
     monkeypatch.setattr(policies, "shipped_runs", lambda env_id: [])  # none shipped
     monkeypatch.chdir(tmp_path)  # results/ goes here
@@ -209,7 +209,7 @@ def test_bench_times_ppo_the_residual_batch_and_evaluation(tmp_path):
 
 
 def test_bench_eval_per_step_ratio_divides_out_the_episodes_lengths():
-    from eval.bench import per_step_ratio
+    from hopper_envs.eval.bench import per_step_ratio
 
     # the learned policy takes twice the time for its episodes, which are twice as long
     timings = {"baseline": {"seconds": 2.0, "env_steps": 1000},
@@ -219,7 +219,7 @@ def test_bench_eval_per_step_ratio_divides_out_the_episodes_lengths():
 
 
 def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
-    from eval.bench import _figures, _rounds
+    from hopper_envs.eval.bench import _figures, _rounds
 
     calls = []
     seconds = {"raw": iter([0.5, 0.25, 0.4]), "env": iter([1.0, 2.0, 0.8])}
@@ -236,7 +236,7 @@ def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
 
 
 def test_bench_ratios_are_the_median_of_each_rounds_ratio():
-    from eval.bench import _figures, _rounds
+    from hopper_envs.eval.bench import _figures, _rounds
 
     # round 2's raw timing ran in a fast spell and its env timing in a slow one
     seconds = {"raw": iter([0.5, 0.25, 0.4]), "env": iter([1.0, 2.0, 0.8])}
@@ -249,7 +249,7 @@ def test_bench_ratios_are_the_median_of_each_rounds_ratio():
 
 
 def test_bench_native_python_and_bound_are_derived_round_by_round():
-    from eval.bench import _figures, _python_and_bound
+    from hopper_envs.eval.bench import _figures, _python_and_bound
 
     # seconds per env step in two rounds: the native step, its physics, the batch alone
     rounds = {"raw": [4.0, 8.0], "native 64": [3.0, 5.0], "native 64 physics": [2.0, 3.5],
@@ -264,7 +264,7 @@ def test_bench_native_python_and_bound_are_derived_round_by_round():
 
 
 def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():
-    from eval.bench import _paired
+    from hopper_envs.eval.bench import _paired
 
     calls = []
 
@@ -281,7 +281,7 @@ def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():
 
 
 def test_bench_paired_timing_covers_the_steps_of_both(monkeypatch):
-    from eval import bench
+    from hopper_envs.eval import bench
     from hopper_envs.envs.vector import BatchedVectorEnv
 
     raw_counted, native_counted = [], []
@@ -305,7 +305,7 @@ def test_bench_paired_timing_covers_the_steps_of_both(monkeypatch):
 
 
 def test_bench_update_share_times_the_method_and_bounds_the_rate():
-    from eval.bench import _TimedMethod, _update_share
+    from hopper_envs.eval.bench import _TimedMethod, _update_share
 
     class Model:
         def train(self, x):
@@ -321,7 +321,7 @@ def test_bench_update_share_times_the_method_and_bounds_the_rate():
 
 
 def test_bench_ppo_rounds_time_each_figure_in_turn_against_ppo_dummy(monkeypatch):
-    from eval import bench
+    from hopper_envs.eval import bench
 
     calls = []
     # round 2 ran in a slow spell: both figures took twice as long
@@ -346,7 +346,7 @@ def test_bench_ppo_rounds_time_each_figure_in_turn_against_ppo_dummy(monkeypatch
 
 
 def test_bench_spread_is_the_lowest_and_highest_round_ratio():
-    from eval.bench import _spread
+    from hopper_envs.eval.bench import _spread
 
     assert _spread({"native 64/raw rounds": [1.62, 1.41, 1.55]}, "native 64") == "1.41-1.62"
     assert _spread({"native 64": 1000.0}, "native 64") == "-"  # not timed in the rounds
@@ -355,7 +355,7 @@ def test_bench_spread_is_the_lowest_and_highest_round_ratio():
 def test_bench_times_the_physics_of_a_native_vector_env_within_its_steps():
     import gymnasium as gym
 
-    from eval.bench import time_vector
+    from hopper_envs.eval.bench import time_vector
 
     venv = gym.make_vec("hopper_envs/VerticalHop-v0", num_envs=4)
     batch, physics = venv.batch, []
@@ -369,8 +369,8 @@ def test_gif_recorder_writes_a_small_animated_gif(tmp_path):
     import numpy as np
     from PIL import Image
 
-    from train.policies import resolve
-    from eval.record import GifRecorder, GifShot
+    from hopper_envs.train.policies import resolve
+    from hopper_envs.eval.record import GifRecorder, GifShot
     from hopper_envs.rollout import command_grid, run_episode
 
     env_id = "hopper_envs/TailReorient3D-v0"  # one flight: 50 control steps
@@ -421,7 +421,7 @@ def test_eval_gif_flag_writes_one_animation_per_policy(tmp_path):
 
 
 def test_curves_plots_runs_side_by_side_and_names_a_bad_metric(tmp_path, capsys):
-    from eval.curves import main
+    from hopper_envs.eval.curves import main
 
     curve = {"env_id": "hopper_envs/ForwardHop-v0", "timesteps": [1000, 2000],
              "return": [1.0, 2.0], "metrics": [{"speed_error_mps": 0.1},

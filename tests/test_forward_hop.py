@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from baselines.raibert import RaibertController, RaibertGains
+from hopper_envs.baselines.raibert import RaibertController, RaibertGains
 from hopper_envs.envs.forward_hop import episode_metrics as forward_hop
 
 ENV = "hopper_envs/ForwardHop-v0"

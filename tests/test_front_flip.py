@@ -75,7 +75,7 @@ def test_the_model_is_sized_for_the_flip():
     """Eq. (78)-(79), (106)-(109) corrected, (75): the hip's 20 N m covers the thrust torque
     with retraction but not without; the spring absorbs the flip hop's landing."""
     env = gym.make(ENV).unwrapped
-    from baselines.flip import FlipController, FlipGains
+    from hopper_envs.baselines.flip import FlipController, FlipGains
 
     controller = FlipController(env)
     sizing = controller.plan(FlipGains().flip_height)
@@ -149,7 +149,7 @@ def test_no_attitude_limit_in_the_air_but_in_stance():
 
 
 def test_cumulative_pitch_in_the_observation_never_jumps():
-    from baselines.flip import FlipController
+    from hopper_envs.baselines.flip import FlipController
 
     env = gym.make(ENV).unwrapped
     obs, _ = env.reset(seed=0)
@@ -167,7 +167,7 @@ def test_cumulative_pitch_in_the_observation_never_jumps():
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_flip_baseline_flips_lands_and_hops_on(seed):
-    from baselines.flip import FlipController
+    from hopper_envs.baselines.flip import FlipController
 
     env = gym.make(ENV)
     controller = FlipController(env.unwrapped)

@@ -11,10 +11,10 @@ import pytest
 import torch
 import yaml
 
-import baselines
-from eval.select import candidates
-from train import policies
-from train.imitate import Collector, ImitationSettings, actor_mean
+from hopper_envs import baselines
+from hopper_envs.eval.select import candidates
+from hopper_envs.train import policies
+from hopper_envs.train.imitate import Collector, ImitationSettings, actor_mean
 
 ENV = "hopper_envs/VerticalHop-v0"
 ROOT = Path(__file__).resolve().parents[1]

@@ -20,7 +20,7 @@ for env_id in hopper_envs.ENV_IDS:
     env = gym.make(env_id)
     env.reset(seed=0)
     env.step(env.action_space.sample())
-from baselines.hzd.gait import load_gaits
+from hopper_envs.baselines.hzd.gait import load_gaits
 assert len(load_gaits()) >= 3 and "site-packages" in str(load_gaits.__code__.co_filename)
 print("ok", len(hopper_envs.ENV_IDS))
 """

@@ -84,8 +84,8 @@ def test_eval_seeds_belong_to_the_split(tmp_path):
 
 
 def test_eval_table_gives_bootstrap_intervals():
-    from eval.evaluate import evaluate, format_table
-    from train.policies import BaselinePolicy
+    from hopper_envs.eval.evaluate import evaluate, format_table
+    from hopper_envs.train.policies import BaselinePolicy
 
     episodes, summary, env = evaluate(ENV, BaselinePolicy(ENV), 4, 10_000, progress=False)
     env.close()
@@ -111,8 +111,8 @@ def two_runs(tmp_path_factory):
 
 
 def test_selection_uses_validation_seeds_and_ranks_every_candidate(two_runs, monkeypatch):
-    import eval.evaluate as evaluate_module
-    from eval import select
+    import hopper_envs.eval.evaluate as evaluate_module
+    from hopper_envs.eval import select
 
     seen = []
     real = evaluate_module.evaluate
@@ -149,9 +149,9 @@ def test_selection_plot_draws_each_run_and_the_baseline(two_runs, tmp_path):
 
 
 def test_ship_seeds_and_report_the_median_seed(two_runs, tmp_path, monkeypatch):
-    from eval import select
-    from eval.evaluate import evaluate, format_table
-    from train import policies, ship
+    from hopper_envs.eval import select
+    from hopper_envs.eval.evaluate import evaluate, format_table
+    from hopper_envs.train import policies, ship
 
     monkeypatch.setattr(ship, "SHIPPED", tmp_path)
     monkeypatch.setattr(policies, "SHIPPED", tmp_path)
@@ -187,7 +187,7 @@ def test_ship_seeds_and_report_the_median_seed(two_runs, tmp_path, monkeypatch):
 def test_same_model_compares_the_archives_files_not_their_timestamps(tmp_path):
     import zipfile
 
-    from train import runs
+    from hopper_envs.train import runs
 
     def archive(name, when, data):
         with zipfile.ZipFile(tmp_path / name, "w") as out:

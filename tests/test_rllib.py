@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import yaml
 
-from train import rllib, runs, zoo
+from hopper_envs.train import rllib, runs, zoo
 
 ENV = "hopper_envs/VerticalHop-v0"
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,8 +43,8 @@ def _filter_pushes(checkpoint: Path) -> int:
 @pytest.mark.slow
 def test_rllib_trains_resumes_and_evaluates(tmp_path):
     """Both variants in one test: each starts its own local Ray cluster of 2 CPUs."""
-    from train.policies import LearnedPolicy, load_policy
-    from train.train import score_episodes
+    from hopper_envs.train.policies import LearnedPolicy, load_policy
+    from hopper_envs.train.train import score_episodes
 
     for name, flags in (("scratch", []), ("residual", ["--residual"])):
         _train(tmp_path, *flags, "--run-name", name, "--seed", "3", "--timesteps", "4096",

@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from baselines import make_baseline
+from hopper_envs.baselines import make_baseline
 from hopper_envs.envs.tail_reorient import episode_metrics as tail_reorient_3d
 from hopper_envs.envs.tail_reorient import quat_from_axis_angle, quat_multiply
 

@@ -4,8 +4,8 @@ its actions replay to its reported error bit for bit."""
 import numpy as np
 import pytest
 
-from baselines import make_baseline
-from baselines import tail3d_oracle as oracle
+from hopper_envs.baselines import make_baseline
+from hopper_envs.baselines import tail3d_oracle as oracle
 
 
 def test_oracle_is_no_worse_than_the_baseline_and_replays_bit_for_bit():

@@ -47,7 +47,7 @@ def test_a_row_names_code_that_exists_and_fits_together(env_id):
     assert spec.better(0.0, 1.0) == (direction == "lower")
     assert spec.plots is None or callable(load_reference(spec.plots))
     if spec.gif is not None:
-        from eval.record import GifShot
+        from hopper_envs.eval.record import GifShot
 
         GifShot(**spec.gif)
     env.close()
@@ -64,7 +64,7 @@ def test_unknown_ids_and_directions_are_named():
 
 
 def test_bench_takes_a_task_without_a_baseline(monkeypatch):
-    from eval import bench
+    from hopper_envs.eval import bench
 
     row = dataclasses.replace(TASKS["hopper_envs/TailReorient3D-v0"],
                               env_id="hopper_envs/TailReorient3DNoBaseline-v0",
@@ -81,38 +81,52 @@ def test_bench_takes_a_task_without_a_baseline(monkeypatch):
 
 
 def test_eval_refuses_the_baseline_of_a_task_without_one(monkeypatch):
-    from train.policies import resolve
+    from hopper_envs.train.policies import resolve
 
     row = dataclasses.replace(TASKS["hopper_envs/TailReorient3D-v0"], baseline=None)
     monkeypatch.setitem(TASKS, row.env_id, row)
     with pytest.raises(ValueError, match="--policy baseline: .* has no baseline"):
         resolve(row.env_id, "baseline")
-    from eval.evaluate import _has
+    from hopper_envs.eval.evaluate import _has
 
     assert not _has(row.env_id, "baseline") and _has(row.env_id, "shipped")
 
 
-def _imported_packages(folder: Path) -> set[str]:
-    """Top-level packages that the modules of ``folder`` import, anywhere in the module."""
+def _imported_packages(folder: Path, exclude=()) -> set[str]:
+    """The packages that the modules of ``folder`` import, anywhere in the module: the
+    top-level name, or ``hopper_envs.<sub>`` for this suite's own subpackages. Subfolders
+    named in ``exclude`` are left out."""
     found = set()
     for path in folder.rglob("*.py"):
+        if path.relative_to(folder).parts[0] in exclude:
+            continue
         for node in ast.walk(ast.parse(path.read_text())):
+            names = []
             if isinstance(node, ast.Import):
-                found.update(alias.name.split(".")[0] for alias in node.names)
+                names = [alias.name for alias in node.names]
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                found.add(node.module.split(".")[0])
+                names = [node.module] + ([f"{node.module}.{a.name}" for a in node.names]
+                                         if node.module == "hopper_envs" else [])
+            for name in names:
+                parts = name.split(".")
+                found.add(".".join(parts[:2]) if parts[0] == "hopper_envs" and len(parts) > 1
+                          else parts[0])
     return found
 
 
 def test_imports_go_one_way():
     """env core <- baselines <- train <- eval: no package imports one to its right, so
-    there is no cycle (and the env core needs no training or evaluation code)."""
-    order = ["hopper_envs", "baselines", "train", "eval"]
-    for i, package in enumerate(order):
-        imported = _imported_packages(ROOT / package)
-        assert not imported & set(order[i + 1:]), (package, imported & set(order[i + 1:]))
-    assert not {"torch", "stable_baselines3"} & _imported_packages(ROOT / "hopper_envs")
-    assert not {"torch", "stable_baselines3"} & _imported_packages(ROOT / "baselines")
+    there is no cycle (and the env core needs no training or evaluation code). The
+    ``hopper-envs`` command (``hopper_envs/cli.py``) sits on top of them all."""
+    layers = ["baselines", "train", "eval"]
+    core = set(_imported_packages(ROOT / "hopper_envs", exclude=(*layers, "cli.py")))
+    assert not core & {f"hopper_envs.{p}" for p in layers}, core
+    for i, package in enumerate(layers):
+        imported = _imported_packages(ROOT / "hopper_envs" / package)
+        later = {f"hopper_envs.{p}" for p in layers[i + 1:]}
+        assert not imported & later, (package, imported & later)
+    assert not {"torch", "stable_baselines3"} & core
+    assert not {"torch", "stable_baselines3"} & _imported_packages(ROOT / "hopper_envs" / "baselines")
 
 
 def test_spec_references_are_strings_imported_on_first_use():
@@ -123,8 +137,8 @@ def test_spec_references_are_strings_imported_on_first_use():
 
 
 def test_readme_results_table_is_the_one_eval_writes(tmp_path):
-    from eval.evaluate import TABLE_BEGIN, TABLE_END, write_readme_table
-    from train.policies import shipped_runs
+    from hopper_envs.eval.evaluate import TABLE_BEGIN, TABLE_END, write_readme_table
+    from hopper_envs.train.policies import shipped_runs
 
     text = (ROOT / "README.md").read_text()
     block = text[text.index(TABLE_BEGIN) + len(TABLE_BEGIN):text.index(TABLE_END)]

@@ -307,7 +307,7 @@ def test_a_row_writer_sets_rows_of_copies_and_keeps_the_structure():
 
 def test_sb3_adapter_resets_in_the_same_step_with_the_terminal_observation():
     pytest.importorskip("stable_baselines3")
-    from train.vec_env import NativeVecEnv
+    from hopper_envs.train.vec_env import NativeVecEnv
 
     env_id = NATIVE[0]
     venv = NativeVecEnv(gym.make_vec(env_id, num_envs=2, max_episode_steps=5),
@@ -338,7 +338,7 @@ def test_training_on_native_and_dummy_gives_the_same_policy(tmp_path, residual):
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
 
-    from train.train import main
+    from hopper_envs.train.train import main
 
     weights = []
     for vec in ("native", "dummy"):
@@ -363,8 +363,8 @@ def test_residual_vector_env_is_n_residual_envs_bit_for_bit(env_id, looped):
     # on the batch's arrays (one BatchController), and on a looped batch with one
     # controller per sub-env's single env (the way for a baseline that does not act on
     # arrays)
-    from baselines import make_baseline
-    from baselines.residual import BaselineResidual, make_residual_vector
+    from hopper_envs.baselines import make_baseline
+    from hopper_envs.baselines.residual import BaselineResidual, make_residual_vector
     from hopper_envs.wrappers import ResidualVectorWrapper
 
     n, kwargs = 3, dict(VARIANTS.get(env_id, {}), max_episode_steps=120)
@@ -401,8 +401,8 @@ def test_residual_vector_env_is_n_residual_envs_bit_for_bit(env_id, looped):
 
 
 def test_residual_vector_wrapper_refuses_a_mismatched_baseline():
-    from baselines.batch import BatchController
-    from baselines.energy_pumping import EnergyPumpingController
+    from hopper_envs.baselines.batch import BatchController
+    from hopper_envs.baselines.energy_pumping import EnergyPumpingController
     from hopper_envs.wrappers import ResidualVectorWrapper
 
     with pytest.raises(ValueError, match="looped"):
@@ -434,8 +434,8 @@ def test_the_flip_baseline_over_a_batch_is_one_controller_per_episode(gains):
     # mixes states, and the state each row did not act in keeps its own hopper's pump;
     # also with the branches that the default gains skip (a plain hop before the flip
     # stance, the flip torque through the whole stance)
-    from baselines.batch import BatchController
-    from baselines.flip import STATE_NAMES, FlipController, FlipGains
+    from hopper_envs.baselines.batch import BatchController
+    from hopper_envs.baselines.flip import STATE_NAMES, FlipController, FlipGains
 
     env_id, n, seeds = "hopper_envs/FrontFlip-v0", 3, [40, 41, 42]
     venv = gym.make_vec(env_id, num_envs=n)
@@ -469,7 +469,7 @@ def test_a_batched_baseline_is_looped_where_randomisation_changes_its_constants(
     # the Raibert controller reads the model's masses and stiffness, built per episode on
     # its env: under domain randomisation the batch's one controller would not be each
     # episode's, so the batch is looped; the HZD controller reads none and stays on arrays
-    from train.policies import BaselinePolicy
+    from hopper_envs.train.policies import BaselinePolicy
 
     hop = BaselinePolicy("hopper_envs/ForwardHop-v0")
     assert not hop.make_vector_env(2).unwrapped.looped
@@ -491,7 +491,7 @@ def test_batched_episodes_are_the_sequential_ones(env_id, spec):
     # against run_episode one by one: the same records, to the last bit
     pytest.importorskip("stable_baselines3")
     from hopper_envs.rollout import command_grid, run_episode, run_episodes
-    from train.policies import resolve
+    from hopper_envs.train.policies import resolve
 
     n, limit = 3, 700
     # a policy shipped with several training seeds: each seed's model

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import hopper_envs
-from baselines import make_baseline
-from baselines.residual import BaselineResidual
+from hopper_envs.baselines import make_baseline
+from hopper_envs.baselines.residual import BaselineResidual
 from hopper_envs.envs.vertical_hop import VerticalHopEnv
 from hopper_envs.tasks import task
 
@@ -23,14 +23,14 @@ from rl_zoo3.utils import (  # noqa: E402
     ALGOS, create_test_env, get_saved_hyperparams, get_wrapper_class)
 
 from hopper_envs.wrappers import ActionRepeat  # noqa: E402
-from train import zoo  # noqa: E402
-from train.train import CriticWarmup, ZeroResidualInit, load_hyperparams  # noqa: E402
-from train.zoo import (ACTION_REPEAT_WRAPPER, RESIDUAL_WRAPPER, TRAINING_KEYS,  # noqa: E402
+from hopper_envs.train import zoo  # noqa: E402
+from hopper_envs.train.train import CriticWarmup, ZeroResidualInit, load_hyperparams  # noqa: E402
+from hopper_envs.train.zoo import (ACTION_REPEAT_WRAPPER, RESIDUAL_WRAPPER, TRAINING_KEYS,  # noqa: E402
                        WARMUP_CALLBACK, ZERO_INIT_CALLBACK)
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIG = {"scratch": "train/hyperparams/{algo}.yml",
-          "residual": "train/hyperparams/{algo}_residual.py"}
+CONFIG = {"scratch": "hopper_envs/train/hyperparams/{algo}.yml",
+          "residual": "hopper_envs/train/hyperparams/{algo}_residual.py"}
 ENV = "hopper_envs/VerticalHop-v0"
 STEPS = 40  # env steps of the wrapper checks
 
@@ -162,7 +162,7 @@ def test_residual_table_holds_every_shipped_residuals_recipe():
     import yaml
 
     configs = sorted(p for algo in ("ppo", "sac") for p in
-                     ROOT.glob(f"eval/policies/*/{algo}_residual/seed_*/config.yml"))
+                     ROOT.glob(f"hopper_envs/eval/policies/*/{algo}_residual/seed_*/config.yml"))
     assert configs
     for path in configs:
         env, algo = path.parts[-4], path.parts[-3].split("_")[0]
@@ -177,9 +177,10 @@ def test_a_dagger_residual_is_its_commands_recipe():
     import yaml
     from stable_baselines3 import PPO
 
-    from train.features import ObservationSubset
+    from hopper_envs._legacy import legacy_module_names
+    from hopper_envs.train.features import ObservationSubset
 
-    folders = sorted(ROOT.glob("eval/policies/*/dagger_residual/seed_*"))
+    folders = sorted(ROOT.glob("hopper_envs/eval/policies/*/dagger_residual/seed_*"))
     for folder in folders:
         env = folder.parts[-3]
         command = (folder / "command.txt").read_text()
@@ -187,7 +188,8 @@ def test_a_dagger_residual_is_its_commands_recipe():
         config = yaml.safe_load((folder / "config.yml").read_text())
         assert config.pop("imitate")["rounds"] >= 1
         dropped = config.pop("drop_observations", None)
-        extractor = PPO.load(folder / "model.zip", device="cpu").policy.pi_features_extractor
+        with legacy_module_names():
+            extractor = PPO.load(folder / "model.zip", device="cpu").policy.pi_features_extractor
         if dropped is None:
             assert not isinstance(extractor, ObservationSubset), folder
         else:

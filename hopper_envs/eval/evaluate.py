@@ -1,0 +1,367 @@
+"""``python -m eval``: baselines and learned policies on the same seeded episodes.
+
+    python -m eval                                   # every env: baseline vs shipped
+    python -m eval --env hopper_envs/VerticalHop-v0 --policy baseline --episodes 20 \\
+        --seed 10000 --json out.json --plots plots/ --video run.mp4 --rerun run.rrd
+    python -m eval --policy baseline --episodes 1 --gif media/   # the README's animations
+    python -m eval bench                             # steps/s benchmark
+
+Episode i uses seed ``seed + i`` and the command at fraction i/(N-1) of the env's
+command range, so every policy sees the same starting states and commands.
+
+A default run (no ``--env``, no ``--policy``) writes ``results/``: the table as
+``summary.md``, one JSON per (env, policy) and the plots; in a source checkout, a default
+run of ``--episodes 100`` (``README_EPISODES``) also rewrites the results table of README.md
+(between ``TABLE_BEGIN`` and ``TABLE_END``).
+
+``--json FILE`` writes a list with one record per (env, policy) evaluated; ``--video``,
+``--rerun`` and ``--gif`` record the first episode of each (env, policy), one file each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+
+import hopper_envs
+from hopper_envs.eval.plots import learning_curves
+from hopper_envs.protocol import SPLITS, check_seeds, first_seed, rank_key
+from hopper_envs.rollout import (BATCH_EPISODES, command_grid, run_episode, run_seeded,
+                                 summarize)
+from hopper_envs.tasks import TASKS
+from hopper_envs.train import policies as policy_lib
+
+DEFAULT_SEED = first_seed("test")  # hopper_envs/protocol.py: the reported figures' seeds
+RESULTS = Path("results")
+#: the README's results table is of this many test episodes per policy: a default run with
+#: ``--episodes 100`` (and the default seed) rewrites it; a faster default run (20) writes
+#: ``results/`` only
+README_EPISODES = 100
+#: the README of a source checkout, whose results table a default run rewrites
+README = Path(__file__).resolve().parents[2] / "README.md"
+#: the lines around that table
+TABLE_BEGIN = "<!-- results table: written by `python -m eval`, do not edit -->"
+TABLE_END = "<!-- end of results table -->"
+
+
+def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None = None,
+             rerun: Path | None = None, progress: bool = True, gif: Path | None = None):
+    """Run ``episodes`` seeded episodes of ``policy``; return (episodes, summary, env).
+
+    ``video`` (MP4), ``rerun`` (.rrd) and ``gif`` are files that record the first episode.
+    Without them, where ``hopper_envs.rollout.batched(env_id, policy)``, the episodes run
+    in batches of ``BATCH_EPISODES`` (``hopper_envs.rollout.run_seeded``, with batched
+    policy inference): the same episodes as one by one, to the last bit.
+    """
+    from hopper_envs.eval import record
+
+    if isinstance(policy, policy_lib.SeedGroup):
+        return evaluate_seeds(env_id, policy, episodes, seed, video, rerun, progress, gif)
+    env = policy.make_env(render_mode="rgb_array" if video else None)
+    grid = command_grid(env, episodes)
+    if not (video or rerun or gif):
+        def bar(iterable, batches):
+            desc = f"{env_id} {policy.name}" + (f" (batches of {BATCH_EPISODES})"
+                                                 if batches else "")
+            return _progress(iterable, desc, progress and (len(iterable) > 1 or not batches))
+
+        results = run_seeded(policy, env_id, [seed + i for i in range(episodes)], grid, env,
+                             bar)
+        return results, summarize(results, env_id), env
+    results = []
+    for i in _progress(range(episodes), f"{env_id} {policy.name}", progress):
+        hooks = []
+        if i == 0 and video:
+            hooks.append(record.VideoRecorder(video))
+        if i == 0 and rerun:
+            hooks.append(record.RerunRecorder(rerun, env_id))
+        if i == 0 and gif:
+            hooks.append(record.GifRecorder(gif))
+
+        def on_step(e, o, info, hooks=hooks):
+            for hook in hooks:
+                hook(e, o, info)
+
+        results.append(run_episode(env, policy, env_id, seed + i, grid[i],
+                                   on_step if hooks else None))
+        for hook in hooks:
+            hook.close(fps=env.unwrapped.metadata["render_fps"] / getattr(hook, "every", 1))
+    return results, summarize(results, env_id), env
+
+
+def evaluate_seeds(env_id: str, group, episodes: int, seed: int, video=None, rerun=None,
+                   progress: bool = True, gif=None):
+    """``evaluate`` for a policy trained with several seeds (``train.policies.SeedGroup``):
+    every seed's model plays the same episodes; the result is the median seed's (the
+    middle one by ``hopper_envs.protocol.rank_key``: success rate, falls, headline metric),
+    whose summary also holds ``training_seeds`` and, per seed, its success rate, falls and
+    headline metric (``seeds``: the spread over training seeds). Recordings are of the
+    median seed."""
+    spec = TASKS[env_id]
+    key = spec.headline[0]
+    scored = []
+    for member in group.members:
+        results, summary, env = evaluate(env_id, member, episodes, seed, progress=progress)
+        env.close()
+        scored.append((member.loaded.run_dir.name, member, results, summary))
+    scored.sort(key=lambda item: rank_key(item[3], spec.headline))
+    name, member, results, summary = scored[len(scored) // 2]
+    if video or rerun or gif:
+        results, summary, env = evaluate(env_id, member, episodes, seed, video, rerun,
+                                         progress, gif)
+    else:
+        env = member.make_env()
+    summary = {**summary, "median_seed": name, "training_seeds": len(scored),
+               "seeds": {n: {"success_rate": s["success_rate"], "falls": s["falls"],
+                             key: s.get(key, math.nan)}
+                         for n, _, _, s in sorted(scored, key=lambda t: t[0])}}
+    return results, summary, env
+
+
+def _progress(iterable, desc: str, enabled: bool):
+    if not (enabled and sys.stderr.isatty()):
+        return iterable
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return iterable
+    return tqdm(iterable, desc=desc, unit="ep", leave=False, file=sys.stderr)
+
+
+def format_table(rows: list[tuple[str, str, dict]]) -> str:
+    """Markdown table: env, policy, return, success, and the env's headline metrics, each a
+    mean over the episodes with its 95 % bootstrap interval, ``mean [low, high]``."""
+    lines = ["| env | policy | return | success rate | metrics |", "|---|---|---|---|---|"]
+    for env_id, name, s in rows:
+        metrics = ", ".join(
+            f"{k} {_ci(s[k], s.get(k + '_ci95'))}" if k != "falls" else f"falls {s[k]:.0f}"
+            for k in TASKS[env_id].table_metrics)
+        if "seeds" in s:
+            metrics += "; " + _seed_spread(env_id, s)
+        lines.append(f"| {TASKS[env_id].name} | {name} | "
+                     f"{_ci(s['return_mean'], s.get('return_ci95'), 1)} | "
+                     f"{_ci(s['success_rate'], s.get('success_rate_ci95'), 2)} | {metrics} |")
+    return "\n".join(lines)
+
+
+def _seed_spread(env_id: str, summary: dict) -> str:
+    """``median of 3 training seeds (seed_1); over seeds: success 0.90-1.00, ...``"""
+    key = TASKS[env_id].headline[0]
+    seeds = summary["seeds"].values()
+
+    def span(k, digits):
+        values = [v[k] for v in seeds]
+        return f"{min(values):.{digits}f}-{max(values):.{digits}f}"
+
+    return (f"median of {summary['training_seeds']} training seeds ({summary['median_seed']}); "
+            f"over seeds: success {span('success_rate', 2)}, falls {span('falls', 0)}, "
+            f"{key} {span(key, 4)}")
+
+
+def _ci(mean: float, ci: tuple[float, float] | None, digits: int = 4) -> str:
+    if ci is None or any(math.isnan(c) for c in ci):
+        return f"{mean:.{digits}f}"
+    return f"{mean:.{digits}f} [{ci[0]:.{digits}f}, {ci[1]:.{digits}f}]"
+
+
+def _record(env_id: str, name: str, episodes, summary) -> dict:
+    """The JSON record of one (env, policy): its per-episode records and summary."""
+    return {"env_id": env_id, "policy": name, "episodes": [e.record() for e in episodes],
+            "summary": summary}
+
+
+def _write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file: a reader never sees half."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def _write_json(path: Path, data) -> None:
+    _write_text(path, json.dumps(data, indent=2, default=float) + "\n")
+
+
+def recording_path(path: Path | None, env_id: str, policy_name: str, several_envs: bool,
+                   several_policies: bool) -> Path | None:
+    """Where the recording of (env, policy) goes: ``path`` itself when the run evaluates one
+    (env, policy); else ``path``'s stem suffixed with the env and/or policy name."""
+    if path is None or not (several_envs or several_policies):
+        return path
+    parts = [path.stem] + ([TASKS[env_id].name] if several_envs else []) \
+        + ([policy_name] if several_policies else [])
+    return path.with_name("_".join(parts) + path.suffix)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m eval", description=__doc__.split("\n")[0])
+    p.add_argument("--env", action="append", default=None,
+                   help="env id (repeatable; default: every registered env)")
+    p.add_argument("--policy", action="append", default=None,
+                   help="baseline|zero|random|shipped|RUN_OR_ZIP (repeatable; "
+                        "default: baseline and shipped, where the env has shipped runs)")
+    p.add_argument("--episodes", type=int, default=None,
+                   help="episodes per policy (default: the task's, 20)")
+    p.add_argument("--split", choices=list(SPLITS), default="test",
+                   help="the seeds to evaluate on (hopper_envs/protocol.py): test (from "
+                        "10000, the reported figures) or validation (5000-9999, model "
+                        "selection); train (below 5000) is training's")
+    p.add_argument("--seed", type=int, default=None,
+                   help="first episode seed (default: the split's first, 10000 for test)")
+    p.add_argument("--json", type=Path, default=None,
+                   help="JSON file: a list with one record per (env, policy)")
+    p.add_argument("--plots", type=Path, default=None, help="folder for PNG plots")
+    p.add_argument("--video", type=Path, default=None,
+                   help="MP4 of the first episode (suffixed _<Env>_<policy> when several)")
+    p.add_argument("--rerun", type=Path, default=None,
+                   help=".rrd of the first episode (suffixed as --video)")
+    p.add_argument("--gif", type=Path, default=None,
+                   help="folder for a small animated GIF of each env's first episode")
+    p.add_argument("--out", type=Path, default=RESULTS,
+                   help="folder for the default run's table, JSON and plots")
+    p.add_argument("--no-progress", dest="progress", action="store_false")
+    args = p.parse_args(argv)
+    if args.episodes is not None and args.episodes < 1:
+        p.error(f"--episodes must be >= 1, got {args.episodes}")
+    env_ids = args.env or list(hopper_envs.ENV_IDS)
+    for env_id in env_ids:
+        if env_id not in TASKS:
+            p.error(f"--env {env_id!r}: unknown; known: {sorted(TASKS)}")
+    if args.seed is None:
+        args.seed = first_seed(args.split)
+    try:
+        check_seeds(args.split, args.seed, max(args.episodes or TASKS[e].eval_episodes
+                                               for e in env_ids), "--seed")
+    except ValueError as error:
+        p.error(str(error))
+    default_run = args.env is None and args.policy is None
+    names = args.policy or ["baseline", "shipped"]
+
+    try:
+        # by default each env is evaluated with the policies it has: its baseline (if it
+        # has one) and its shipped runs (if any)
+        plan = {env_id: _unique_names([
+            pol for name in names if args.policy is not None or _has(env_id, name)
+            for pol in policy_lib.resolve(env_id, name)]) for env_id in env_ids}
+    except ValueError as exc:
+        p.error(str(exc))
+
+    counts = {env_id: args.episodes or TASKS[env_id].eval_episodes for env_id in env_ids}
+    rows, records = [], []
+    for env_id, policies in plan.items():
+        results, env = {}, None
+        for policy in policies:
+            t0 = time.time()
+            several = (len(env_ids) > 1, len(policies) > 1)
+            # --gif is a folder: <Env>.gif there, suffixed by the policy as the others are
+            gif = None if args.gif is None else args.gif / f"{TASKS[env_id].name}.gif"
+            episodes, summary, env = evaluate(
+                env_id, policy, counts[env_id], args.seed,
+                recording_path(args.video, env_id, policy.name, *several),
+                recording_path(args.rerun, env_id, policy.name, *several), args.progress,
+                recording_path(gif, env_id, policy.name, False, several[1]))
+            results[policy.name] = episodes
+            rows.append((env_id, policy.name, summary))
+            records.append(_record(env_id, policy.name, episodes, summary))
+            print(f"{env_id} {policy.name}: {json.dumps(_round(summary))} "
+                  f"({time.time() - t0:.0f} s)", file=sys.stderr)
+            if args.json:  # rewritten after each policy: a long run keeps what it has done
+                _write_json(args.json, records)
+            if default_run:
+                _write_json(args.out / TASKS[env_id].name / f"{policy.name}.json",
+                            records[-1])
+        _print_headline(env_id, rows)
+        plot_dir = args.plots or (args.out / TASKS[env_id].name if default_run else None)
+        if plot_dir is not None and TASKS[env_id].plots:
+            written = TASKS[env_id].plot(results, plot_dir, env)
+            curves = {pol.name: pol.learning_curve for pol in policies
+                      if isinstance(pol, policy_lib.LearnedPolicy)
+                      and pol.learning_curve.is_file()}
+            for pol in policies:
+                if isinstance(pol, policy_lib.SeedGroup):
+                    curves.update(pol.learning_curves)
+            curve = learning_curves(curves, TASKS[env_id].table_metrics[0],
+                                    plot_dir / "learning_curves.png")
+            for path in written + ([curve] if curve else []):
+                print(f"wrote {path}", file=sys.stderr)
+        if env is not None:
+            env.close()
+
+    table = format_table(rows)
+    print(table)
+    if default_run:
+        args.out.mkdir(parents=True, exist_ok=True)
+        episodes = max(counts.values())
+        header = (f"Evaluation: {_episode_counts(counts)} per policy, seeds {args.seed}.."
+                  f"{args.seed + episodes - 1}, commands spread over each env's range.\n"
+                  "Produced by `python -m eval`.\n\n")
+        (args.out / "summary.md").write_text(header + table + "\n")
+        print(f"wrote {args.out / 'summary.md'}", file=sys.stderr)
+        if args.out == RESULTS and README.is_file() and args.episodes == README_EPISODES \
+                and args.seed == first_seed("test") and write_readme_table(README, table):
+            print(f"wrote the results table of {README}", file=sys.stderr)
+    return 0
+
+
+def _episode_counts(counts: dict[str, int]) -> str:
+    """``20 episodes``, or each env's count where they differ."""
+    if len(set(counts.values())) == 1:
+        return f"{next(iter(counts.values()))} episodes"
+    return ", ".join(f"{TASKS[e].name} {n}" for e, n in counts.items()) + " episodes"
+
+
+def _print_headline(env_id: str, rows: list[tuple[str, str, dict]]) -> None:
+    """Name the best policy of ``env_id`` on its headline figure (stderr)."""
+    key, direction = TASKS[env_id].headline
+    scored = [(s[key], name) for e, name, s in rows if e == env_id and key in s]
+    if len(scored) > 1:
+        best = scored[0]
+        for candidate in scored[1:]:
+            if TASKS[env_id].better(candidate[0], best[0]):
+                best = candidate
+        print(f"{env_id}: best {key} ({direction} is better): {best[1]} {best[0]:.4g}",
+              file=sys.stderr)
+
+
+def write_readme_table(readme: Path, table: str) -> bool:
+    """Replace the table between ``TABLE_BEGIN`` and ``TABLE_END`` in ``readme`` by
+    ``table``; False (and nothing written) when the file has no such lines."""
+    text = readme.read_text()
+    begin, end = text.find(TABLE_BEGIN), text.find(TABLE_END)
+    if begin < 0 or end < begin:
+        return False
+    head = text[:begin + len(TABLE_BEGIN)]
+    new = f"{head}\n{table}\n{text[end:]}"
+    if new != text:
+        _write_text(readme, new)
+    return True
+
+
+def _has(env_id: str, name: str) -> bool:
+    """Whether the default policy ``name`` (``baseline`` or ``shipped``) exists for the env."""
+    if name == "baseline":
+        return TASKS[env_id].baseline is not None
+    return bool(policy_lib.shipped_runs(env_id))
+
+
+def _unique_names(policies: list) -> list:
+    """Give policies of one env distinct names (``name``, ``name_2``, ...): they name the
+    table rows and the recording files."""
+    seen: dict[str, int] = {}
+    for policy in policies:
+        count = seen[policy.name] = seen.get(policy.name, 0) + 1
+        if count > 1:
+            policy.name = f"{policy.name}_{count}"
+    return policies
+
+
+def _round(summary: dict) -> dict:
+    def r(v):
+        return round(v, 5) if isinstance(v, float) else \
+            [r(x) for x in v] if isinstance(v, (list, tuple)) else v
+    return {k: r(v) for k, v in summary.items()}
