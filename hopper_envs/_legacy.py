@@ -66,6 +66,7 @@ def legacy_module_names() -> Iterator[None]:
     """While the block runs, the old names import the new modules; afterwards
     ``sys.modules`` and the import path are as they were (a user's own ``train`` module
     included)."""
+    before = set(sys.modules)
     stashed = {name: module for name, module in sys.modules.items()
                if new_name(name) is not None and module is not sys.modules.get(new_name(name))}
     for name in stashed:
@@ -78,7 +79,6 @@ def legacy_module_names() -> Iterator[None]:
     finally:
         if added:
             sys.meta_path.remove(_FINDER)
-            for name in [n for n in sys.modules if new_name(n) is not None]:
-                if sys.modules[name] is sys.modules.get(new_name(name)):
-                    del sys.modules[name]
+        for name in [n for n in sys.modules if new_name(n) is not None and n not in before]:
+            del sys.modules[name]  # the aliases made here (the new modules stay loaded)
         sys.modules.update(stashed)

@@ -9,7 +9,19 @@ An installed console script runs the suite's own modules from any folder, so a u
 
 from __future__ import annotations
 
+import argparse
 import sys
+
+from hopper_envs.tasks import load_reference
+
+#: each command's words -> ``"module:function"`` of its parser (``build_parser()``)
+PARSERS = {
+    ("train",): "hopper_envs.train.cli:build_parser",
+    ("eval",): "hopper_envs.eval.evaluate:build_parser",
+    ("eval", "bench"): "hopper_envs.eval.bench:build_parser",
+    ("eval", "select"): "hopper_envs.eval.select:build_parser",
+    ("eval", "curves"): "hopper_envs.eval.curves:build_parser",
+}
 
 USAGE = """usage: hopper-envs {train,eval} ...
 
@@ -21,12 +33,32 @@ USAGE = """usage: hopper-envs {train,eval} ...
 Each takes --help."""
 
 
+def command_parser(argv: list[str]) -> tuple[argparse.ArgumentParser, list[str]]:
+    """The real parser of the command ``argv`` names (``["eval", "bench", ...]``) and the
+    arguments it parses; ``ValueError`` names a first word that is no command."""
+    words = tuple(argv[:2]) if tuple(argv[:2]) in PARSERS else tuple(argv[:1])
+    if words not in PARSERS:
+        raise ValueError(f"{' '.join(argv[:1])!r}: not a command; commands: "
+                         f"{sorted(' '.join(w) for w in PARSERS)}")
+    return load_reference(PARSERS[words])(), list(argv[len(words):])
+
+
+def parse_command(argv: list[str]) -> argparse.Namespace:
+    """Parse a command line as ``hopper-envs`` (or ``python -m train|eval``) would, with its
+    real parser and exact flag names (argparse's prefix matching is off), without running
+    it: what the docs' tests check every documented command with. An unknown command is a
+    ``ValueError``; a bad flag or value exits as the parser does (``SystemExit``)."""
+    parser, rest = command_parser(list(argv))
+    parser.allow_abbrev = False
+    return parser.parse_args(rest)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``hopper-envs`` with ``argv`` (default: ``sys.argv[1:]``)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     command, rest = (argv[0], argv[1:]) if argv else (None, [])
     if command == "train":
-        from hopper_envs.train.train import main as train
+        from hopper_envs.train.cli import main as train
 
         train(rest)
         return 0

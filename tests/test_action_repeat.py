@@ -74,7 +74,8 @@ def repeat_run(tmp_path_factory):
 
 
 def test_a_held_policy_plays_the_episode_the_wrapper_trains_on(repeat_run):
-    from hopper_envs.train.policies import LearnedPolicy, make_env
+    from hopper_envs.train.envs import make_env
+    from hopper_envs.train.policies import LearnedPolicy
 
     meta = json.loads((repeat_run / "run.json").read_text())
     assert meta["action_repeat"] == 5
@@ -161,7 +162,7 @@ def test_training_with_an_action_repeat_on_native_and_dummy_gives_the_same_polic
     # the residual warm-up sets the scale through the action repeat's wrapper
     from stable_baselines3 import PPO
 
-    from hopper_envs.train.train import main
+    from hopper_envs.train.cli import main
 
     weights = []
     for vec in ("native", "dummy"):

@@ -8,7 +8,8 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from hopper_envs.train.policies import SHIPPED, deterministic_actions, load_policy  # noqa: E402
+from hopper_envs.train.loading import deterministic_actions, load_policy  # noqa: E402
+from hopper_envs.train.policies import SHIPPED  # noqa: E402
 
 
 @pytest.mark.parametrize("run", ["VerticalHop-v0/ppo_clone/seed_0",

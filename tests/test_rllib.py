@@ -44,7 +44,7 @@ def _filter_pushes(checkpoint: Path) -> int:
 def test_rllib_trains_resumes_and_evaluates(tmp_path):
     """Both variants in one test: each starts its own local Ray cluster of 2 CPUs."""
     from hopper_envs.train.policies import LearnedPolicy, load_policy
-    from hopper_envs.train.train import score_episodes
+    from hopper_envs.train.scoring import score_episodes
 
     for name, flags in (("scratch", []), ("residual", ["--residual"])):
         _train(tmp_path, *flags, "--run-name", name, "--seed", "3", "--timesteps", "4096",

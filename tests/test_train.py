@@ -107,7 +107,7 @@ def test_resume_refuses_a_run_of_another_algorithm(tmp_path):
 
 
 def test_hyperparams_are_keyed_by_env_id():
-    from hopper_envs.train.train import load_hyperparams
+    from hopper_envs.train.recipe import load_hyperparams
 
     for algo in ("ppo", "sac"):
         block = load_hyperparams(algo, ENV)
@@ -204,7 +204,7 @@ def test_residual_flags_need_residual(tmp_path):
 
 
 def test_hyperparams_overrides():
-    from hopper_envs.train.train import parse_overrides
+    from hopper_envs.train.recipe import parse_overrides
 
     block = {"learning_rate": 0.0003, "n_epochs": 10, "policy_kwargs": "dict()"}
     assert parse_overrides(["learning_rate=1e-4", "n_epochs=5"], block) == \
@@ -225,7 +225,7 @@ def test_zoo_schedules_decay_linearly_and_a_bad_one_is_named(tmp_path):
     import gymnasium as gym
     from stable_baselines3 import PPO
 
-    from hopper_envs.train.train import algo_arguments
+    from hopper_envs.train.recipe import algo_arguments
 
     kwargs = algo_arguments({"policy": "MlpPolicy", "n_envs": 1, "learning_rate": "lin_0.001",
                              "clip_range": "lin_0.2", "n_steps": 64, "batch_size": 32,
@@ -255,7 +255,7 @@ def test_training_evaluations_are_evals_episodes_of_the_model(tmp_path):
     """The learning curve scores the episodes ``python -m eval --split validation`` plays
     (here in batch: two episodes), on the model as it was: the best model, saved by the
     first evaluation with its observation statistics, scores the same."""
-    from hopper_envs.train.train import EVAL_SEED, score_episodes
+    from hopper_envs.train.scoring import EVAL_SEED, score_episodes
 
     _train(tmp_path, "--algo", "ppo", "--seed", "2", "--run-name", "run", "--timesteps",
            "1024", "--eval-episodes", "2")
@@ -312,7 +312,7 @@ def test_drop_observations_leaves_the_named_fields_out_of_the_policys_input(tmp_
     import torch
 
     from hopper_envs.train.features import ObservationSubset
-    from hopper_envs.train.train import policy_arguments
+    from hopper_envs.train.recipe import policy_arguments
 
     _train(tmp_path, "--algo", "ppo", "--seed", "0", "--run-name", "drop",
            "--timesteps", "1024", "--hyperparams",

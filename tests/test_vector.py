@@ -338,7 +338,7 @@ def test_training_on_native_and_dummy_gives_the_same_policy(tmp_path, residual):
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
 
-    from hopper_envs.train.train import main
+    from hopper_envs.train.cli import main
 
     weights = []
     for vec in ("native", "dummy"):

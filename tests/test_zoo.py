@@ -24,7 +24,8 @@ from rl_zoo3.utils import (  # noqa: E402
 
 from hopper_envs.wrappers import ActionRepeat  # noqa: E402
 from hopper_envs.train import zoo  # noqa: E402
-from hopper_envs.train.train import CriticWarmup, ZeroResidualInit, load_hyperparams  # noqa: E402
+from hopper_envs.train.callbacks import CriticWarmup, ZeroResidualInit  # noqa: E402
+from hopper_envs.train.recipe import load_hyperparams  # noqa: E402
 from hopper_envs.train.zoo import (ACTION_REPEAT_WRAPPER, RESIDUAL_WRAPPER, TRAINING_KEYS,  # noqa: E402
                        WARMUP_CALLBACK, ZERO_INIT_CALLBACK)
 

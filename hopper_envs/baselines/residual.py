@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from hopper_envs import baselines
+from hopper_envs.baselines.base import make_baseline
 from hopper_envs.baselines.batch import baseline_on_arrays, batch_baselines
 from hopper_envs.wrappers import ResidualVectorWrapper, ResidualWrapper
 
@@ -31,7 +31,7 @@ class BaselineResidual(ResidualWrapper):
             raise ValueError(f"env={env!r} has no spec id to choose its baseline by; "
                              "make it with gym.make")
         try:
-            controller = baselines.make_baseline(env_id, env.unwrapped)
+            controller = make_baseline(env_id, env.unwrapped)
         except ValueError as error:
             raise ValueError(f"env={env!r}: {error}") from None
         super().__init__(env, controller, scale)

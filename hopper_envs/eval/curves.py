@@ -18,12 +18,18 @@ from pathlib import Path
 from hopper_envs.eval.plots import learning_curves
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m eval curves``."""
     p = argparse.ArgumentParser(prog="python -m eval curves",
                                 description=__doc__.split("\n")[0])
     p.add_argument("runs", nargs="+", type=Path, help="run folders (their learning_curve.json)")
     p.add_argument("--metric", required=True, help="a task metric of the runs' env")
     p.add_argument("--out", required=True, type=Path, help="the PNG to write")
+    return p
+
+
+def main(argv=None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     curves = {}
     for run in args.runs:

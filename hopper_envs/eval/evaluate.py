@@ -198,7 +198,8 @@ def recording_path(path: Path | None, env_id: str, policy_name: str, several_env
     return path.with_name("_".join(parts) + path.suffix)
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m eval``."""
     p = argparse.ArgumentParser(prog="python -m eval", description=__doc__.split("\n")[0])
     p.add_argument("--env", action="append", default=None,
                    help="env id (repeatable; default: every registered env)")
@@ -225,6 +226,11 @@ def main(argv=None) -> int:
     p.add_argument("--out", type=Path, default=RESULTS,
                    help="folder for the default run's table, JSON and plots")
     p.add_argument("--no-progress", dest="progress", action="store_false")
+    return p
+
+
+def main(argv=None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     if args.episodes is not None and args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")

@@ -130,7 +130,8 @@ def format_selection(record: dict) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m eval select``."""
     p = argparse.ArgumentParser(prog="python -m eval select",
                                 description=__doc__.split("\n")[0])
     p.add_argument("runs", nargs="+", type=Path, help="run folders, one per training seed")
@@ -147,6 +148,11 @@ def main(argv=None) -> int:
                    help="plot each run's validation success and falls against the training "
                         "step, with the baseline on the same episodes")
     p.add_argument("--no-progress", dest="progress", action="store_false")
+    return p
+
+
+def main(argv=None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     if args.env not in TASKS:
         p.error(f"--env {args.env!r}: unknown; known: {sorted(TASKS)}")

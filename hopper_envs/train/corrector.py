@@ -44,6 +44,7 @@ import torch
 
 from hopper_envs import baselines
 from hopper_envs.protocol import SPLITS
+from hopper_envs.train.actor import actor_mean
 from hopper_envs.wrappers import residual_action
 
 #: the info key of the final error vector that the corrector cancels, by env id
@@ -93,8 +94,6 @@ class ActorMean:
     not the ``VecNormalize`` (which holds its envs), so it pickles to the workers."""
 
     def __init__(self, policy, vec_normalize=None):
-        from hopper_envs.train.imitate import actor_mean
-
         self._mean = actor_mean
         self.policy = policy
         self.obs_rms = None if vec_normalize is None else (

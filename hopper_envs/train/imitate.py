@@ -51,6 +51,7 @@ import numpy as np
 import torch
 
 from hopper_envs import baselines
+from hopper_envs.train.actor import actor_mean, actor_parameters, zero_residual_output
 @dataclass(frozen=True)
 class ImitationSettings:
     """How ``--imitate`` clones the baseline (``config.yml``'s ``imitate`` mapping).
@@ -100,18 +101,6 @@ class ImitationSettings:
 
 def _is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-def actor_mean(policy, observations: torch.Tensor) -> torch.Tensor:
-    """The mean action of an SB3 ``ActorCriticPolicy`` for normalised ``observations``."""
-    features = policy.extract_features(observations, policy.pi_features_extractor)
-    return policy.action_net(policy.mlp_extractor.forward_actor(features))
-
-
-def actor_parameters(policy) -> list[torch.nn.Parameter]:
-    """The parameters of the actor's mean (its features extractor, network and output)."""
-    return [*policy.pi_features_extractor.parameters(),
-            *policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
 
 
 class Collector:
@@ -195,7 +184,6 @@ def clone(model, vec_normalize, env_id: str, env_kwargs: dict, n_envs: int, seed
         collector = Collector(env_id, env_kwargs, n_envs, seed, np.random.default_rng(seed))
     else:
         from hopper_envs.train.corrector import CorrectorCollector
-        from hopper_envs.train.train import zero_residual_output
 
         zero_residual_output(model)
         episode_steps = gym.spec(env_id).max_episode_steps

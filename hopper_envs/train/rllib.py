@@ -31,7 +31,11 @@ import numpy as np
 import yaml
 
 from hopper_envs.protocol import check_seeds
-from hopper_envs.train import policies, runs, zoo
+from hopper_envs.train import runs, zoo
+from hopper_envs.train.envs import EnvRecipe
+from hopper_envs.train.loading import LoadedPolicy
+from hopper_envs.train.policies import LearnedPolicy
+from hopper_envs.train.scoring import LearningCurve, baseline_reference, score_episodes
 
 #: the name the env creator is registered under with Ray (``ray.tune.register_env``)
 ENV_NAME = "hopper_envs"
@@ -72,13 +76,11 @@ def env_creator(config) -> object:
     ``env_config`` (an RLlib ``EnvContext``)."""
     import hopper_envs  # noqa: F401  (registers the envs in this worker)
 
-    kwargs = dict(config.get("env_kwargs") or {})
-    args = (config["env_id"], kwargs, bool(config["residual"]),
-            float(config["residual_scale"]))
+    recipe = EnvRecipe(config["env_id"], dict(config.get("env_kwargs") or {}),
+                       bool(config["residual"]), float(config["residual_scale"]))
     if config.get("num_envs") is not None:
-        return policies.make_vector_env(args[0], int(config["num_envs"]), *args[1:],
-                                        nthread=config.get("nthread"))
-    return policies.make_env(*args)
+        return recipe.make_vector_env(int(config["num_envs"]), nthread=config.get("nthread"))
+    return recipe.make_env()
 
 
 def _mean_std_filter(env=None, spaces=None, device=None):
@@ -173,10 +175,7 @@ def connect(ray, address: str | None) -> None:
 
 
 def main(args, argv) -> Path:
-    """``python -m train --engine rllib``: ``args`` are ``train.train.Args``."""
-    from hopper_envs.train.train import (LearningCurve, _set_total_steps, baseline_reference,
-                             new_run_folder, record_resume, score_episodes)
-
+    """``python -m train --engine rllib``: ``args`` are ``hopper_envs.train.cli.Args``."""
     check_args(args)
     ray = import_ray()
     if args.resume:
@@ -215,11 +214,11 @@ def main(args, argv) -> Path:
     register_env(ENV_NAME, env_creator)
     config = build_config(block, args.env, args.residual, seed, runners, per_runner)
     if not args.resume:
-        run_dir = new_run_folder(args, argv, block, "rllib_ppo",
+        run_dir = runs.new_run_folder(args, argv, block, "rllib_ppo",
                                  {**asdict(args), "num_env_runners": runners,
                                   "num_envs_per_runner": per_runner}, engine="rllib")
     if args.resume and args.timesteps is not None:
-        _set_total_steps(run_dir, block)
+        runs.set_total_steps(run_dir, block)
     algo = config.build_algo()
     done = 0
     if args.resume:
@@ -228,7 +227,7 @@ def main(args, argv) -> Path:
             raise _fail(f"--resume {run_dir}: no complete checkpoint to resume from")
         algo.restore_from_path(str(checkpoint.resolve()))
         done = runs.checkpoint_step(checkpoint)
-        record_resume(run_dir, argv)
+        runs.record_resume(run_dir, argv)
 
     curve = LearningCurve(run_dir / "learning_curve.json", args.env)
     env_kwargs = block.get("env_kwargs") or {}
@@ -242,7 +241,7 @@ def main(args, argv) -> Path:
         return path
 
     def evaluate(step: int, checkpoint: Path) -> None:
-        policy = policies.LearnedPolicy(args.env, checkpoint)
+        policy = LearnedPolicy(args.env, checkpoint)
         scores = score_episodes(policy.make_env(), policy, args.env, args.eval_episodes)
         curve.add(step, scores.pop("return"), scores)
 
@@ -281,9 +280,7 @@ def _progress(total: int, done: int, enabled: bool):
 
 def _saved_run(run_dir: Path, args) -> dict:
     """The ``args.yml`` of the RLlib run ``run_dir`` that ``args`` resume, or one line."""
-    from hopper_envs.train.train import _check_run_folder
-
-    _check_run_folder(run_dir)
+    runs.check_run_folder(run_dir)
     saved = yaml.safe_load((run_dir / "args.yml").read_text())
     if json.loads((run_dir / "run.json").read_text()).get("engine", "sb3") != "rllib":
         raise _fail(f"--resume {run_dir}: an SB3 run; resume it without --engine rllib")
@@ -330,7 +327,6 @@ def is_checkpoint(folder: Path) -> bool:
 def load_policy(path: Path, run_dir: Path, meta: dict, subdir: str = "final"):
     """A ``train.policies.LoadedPolicy`` of an RLlib run: ``path`` is the run folder (its
     ``subdir`` model), ``final/`` or a ``checkpoints/step_N`` folder of it."""
-    from hopper_envs.train.policies import LoadedPolicy
 
     path = Path(path)
     folder = path / subdir if path.resolve() == run_dir.resolve() else path

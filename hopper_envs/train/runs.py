@@ -17,17 +17,25 @@ checkpoints (``Algorithm.save_to_path``), and it has no ``best/``, ``evaluations
 
 A checkpoint is written into a hidden temporary folder and renamed into place once
 complete, and only folders with a ``COMPLETE`` marker are ever resumed from. Loading a
-run's policy is ``train.policies.load_policy``.
+run's policy is ``hopper_envs.train.loading.load_policy``; writing a new run's records
+(``new_run_folder``, ``record_resume``, ``record_wall_time``) is here too, for both engines.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shlex
 import shutil
+import sys
+import time
 import zipfile
 from pathlib import Path
 from typing import Callable
+
+import yaml
+
+from hopper_envs.train.envs import EnvRecipe
 
 COMPLETE = "COMPLETE"
 
@@ -103,3 +111,74 @@ def prune_checkpoints(run_dir: Path, keep: int) -> None:
     """Delete all but the newest ``keep`` (>= 1) complete checkpoints."""
     for old in complete_checkpoints(run_dir)[keep:]:
         shutil.rmtree(old, ignore_errors=True)
+
+
+# -- a run's records ------------------------------------------------------------------------
+
+
+def new_run_folder(args, argv, config: dict, tag: str, saved_args: dict,
+                   engine: str | None = None) -> Path:
+    """Create the folder of a new run, ``--run-name`` or
+    ``{Env}__{tag}[_residual]__{seed}__{time}`` in ``--log-dir``, with its ``config.yml``
+    (``config``), ``args.yml`` (``saved_args``), ``command.txt`` and ``run.json`` (with
+    ``engine`` when given); exits if it exists."""
+    name = args.run_name or "{}__{}{}__{}__{}".format(
+        args.env.split("/")[-1], tag, "_residual" if args.residual else "", args.seed,
+        time.strftime("%Y%m%d-%H%M%S"))
+    run_dir = Path(args.log_dir) / name
+    run_dir.mkdir(parents=True, exist_ok=False)
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (run_dir / "args.yml").write_text(yaml.safe_dump(saved_args, sort_keys=False))
+    (run_dir / "command.txt").write_text(command_line(argv))
+    (run_dir / "run.json").write_text(json.dumps({
+        "env_id": args.env, "algo": args.algo, **({"engine": engine} if engine else {}),
+        "residual": args.residual,
+        "residual_scale": config["residual_scale"] if args.residual else 0.0,
+        "env_kwargs": config.get("env_kwargs") or {}, "seed": args.seed,
+        **({"action_repeat": config["action_repeat"]} if config.get("action_repeat", 1) > 1
+           else {}),
+        "n_timesteps": config["n_timesteps"],
+        "env_recipe": EnvRecipe.from_config(args.env, config, args.residual).as_json(),
+    }, indent=2) + "\n")
+    return run_dir
+
+def command_line(argv) -> str:
+    """The command of this training run (``argv``, or the process's own), one line."""
+    return "python -m train " + shlex.join(sys.argv[1:] if argv is None else argv) + "\n"
+
+def record_resume(run_dir: Path, argv) -> None:
+    """Add a resumed segment's command line to the run's ``command.txt`` (any engine's)."""
+    with open(run_dir / "command.txt", "a") as commands:
+        commands.write(command_line(argv))
+
+def set_total_steps(run_dir: Path, config: dict) -> None:
+    """Record a resumed run's new total (``--timesteps``) in its ``config.yml`` and
+    ``run.json``, so that the run's files say what it was trained for."""
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    path = run_dir / "run.json"
+    meta = json.loads(path.read_text())
+    meta["n_timesteps"] = config["n_timesteps"]
+    path.write_text(json.dumps(meta, indent=2) + "\n")
+
+def record_wall_time(run_dir: Path, start: int, end: int, seconds: float, vec: str) -> None:
+    """Append one training segment (``--resume`` adds another) to ``run.json``'s
+    ``training_time``: its env steps, wall-clock seconds of ``learn`` (evaluations and
+    checkpoints included) and vector env, so that a run's cost is on record with it."""
+    path = run_dir / "run.json"
+    meta = json.loads(path.read_text())
+    meta.setdefault("training_time", []).append(
+        {"steps": [int(start), int(end)], "wall_s": round(float(seconds), 1), "vec": vec})
+    path.write_text(json.dumps(meta, indent=2) + "\n")
+
+def resume_error(run_dir: Path, what: str) -> SystemExit:
+    """The one-line exit of a ``--resume RUN`` that cannot be resumed."""
+    return SystemExit(f"python -m train: error: --resume {run_dir}: {what}")
+
+def check_run_folder(run_dir: Path) -> None:
+    """Exit with one line naming ``--resume`` unless ``run_dir`` is a run folder."""
+    if not run_dir.is_dir():
+        raise resume_error(run_dir, "no such run folder")
+    missing = [n for n in ("args.yml", "config.yml", "run.json") if not (run_dir / n).is_file()]
+    if missing:
+        raise resume_error(run_dir, f"not a run folder of python -m train "
+                                    f"(no {', '.join(missing)})")

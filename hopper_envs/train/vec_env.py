@@ -31,9 +31,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 from hopper_envs.tasks import task
+from hopper_envs.train.envs import VEC_KINDS, EnvRecipe, make_vector_env
 from hopper_envs.wrappers import ActionRepeatVector
-
-VEC_KINDS = ("native", "dummy", "subproc")
 
 
 class NativeVecEnv(VecEnv):
@@ -136,35 +135,30 @@ def default_vec(env_id: str, n_envs: int) -> str:
     return "native" if has_native(env_id) and n_envs >= NATIVE_FROM_ENVS else "dummy"
 
 
-def make_venv(kind: str, env_id: str, n_envs: int, seed: int, env_fn,
-              env_kwargs: dict | None = None, residual: bool = False,
-              residual_scale: float = 0.0, action_repeat: int = 1) -> VecEnv:
-    """The SB3 vector env of ``python -m train --vec kind``, seeded with ``seed`` (sub-env
-    ``i`` gets ``seed + i`` in every kind) and monitored (``info["episode"]``).
+def make_venv(kind: str, recipe: EnvRecipe, n_envs: int, seed: int) -> VecEnv:
+    """The SB3 vector env of ``python -m train --vec kind`` for the run's env ``recipe``,
+    seeded with ``seed`` (sub-env ``i`` gets ``seed + i`` in every kind) and monitored
+    (``info["episode"]``).
 
     ``native``: ``gym.make_vec`` (``NativeVecEnv``, needs the task's native vector env; a
     residual run's is ``baselines.residual.make_residual_vector``'s, and
     ``action_repeat > 1`` wraps it in ``ActionRepeatVector``), with the ``reward_<term>``
-    info keys; ``dummy`` and ``subproc``: SB3's ``make_vec_env`` of ``env_fn`` (which then
-    holds the residual and the action repeat itself) with ``DummyVecEnv`` or
+    info keys; ``dummy`` and ``subproc``: SB3's ``make_vec_env`` of ``recipe.make_env``
+    (which then holds the residual and the action repeat itself) with ``DummyVecEnv`` or
     ``SubprocVecEnv``. Every kind gives the same episodes.
     """
     if kind not in VEC_KINDS:
         raise ValueError(f"vec={kind!r}: unknown; known: {list(VEC_KINDS)}")
     if kind != "native":
         cls = DummyVecEnv if kind == "dummy" else SubprocVecEnv
-        return make_vec_env(env_fn, n_envs=n_envs, seed=seed, vec_env_cls=cls)
-    if not has_native(env_id):
-        raise ValueError(f"vec='native': {env_id} has no native vector env "
+        return make_vec_env(recipe.make_env, n_envs=n_envs, seed=seed, vec_env_cls=cls)
+    if not has_native(recipe.env_id):
+        raise ValueError(f"vec='native': {recipe.env_id} has no native vector env "
                          "(use --vec dummy)")
-    if residual:
-        from hopper_envs.baselines.residual import make_residual_vector
-
-        vector = make_residual_vector(env_id, n_envs, residual_scale, **(env_kwargs or {}))
-    else:
-        vector = gym.make_vec(env_id, num_envs=n_envs, **(env_kwargs or {}))
-    if action_repeat > 1:
-        vector = ActionRepeatVector(vector, action_repeat)
+    vector = make_vector_env(recipe.env_id, n_envs, recipe.env_kwargs, recipe.residual,
+                             recipe.residual_scale)
+    if recipe.action_repeat > 1:
+        vector = ActionRepeatVector(vector, recipe.action_repeat)
     venv = NativeVecEnv(vector, [f"reward_{n}" for n in vector.unwrapped.reward_term_names])
     venv.seed(seed)
     return venv

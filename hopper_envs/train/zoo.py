@@ -30,8 +30,8 @@ RESIDUAL_WRAPPER = "hopper_envs.baselines.residual.BaselineResidual"
 ACTION_REPEAT_WRAPPER = "hopper_envs.wrappers.ActionRepeat"
 #: zoo callbacks for the recipe keys of ``python -m train``'s ``--residual-zero-init`` and
 #: ``--residual-warmup``
-ZERO_INIT_CALLBACK = "hopper_envs.train.train.ZeroResidualInit"
-WARMUP_CALLBACK = "hopper_envs.train.train.CriticWarmup"
+ZERO_INIT_CALLBACK = "hopper_envs.train.callbacks.ZeroResidualInit"
+WARMUP_CALLBACK = "hopper_envs.train.callbacks.CriticWarmup"
 #: keys of a residual entry that zoo gets as wrappers and callbacks (``zoo_hyperparams``)
 TRAINING_KEYS = ("action_repeat", "residual_zero_init", "residual_warmup_steps")
 
