@@ -219,7 +219,7 @@ def test_bench_eval_per_step_ratio_divides_out_the_episodes_lengths():
 
 
 def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
-    from hopper_envs.eval.bench import _figures, _rounds
+    from hopper_envs.eval.bench import figures_of, time_rounds
 
     calls = []
     seconds = {"raw": iter([0.5, 0.25, 0.4]), "env": iter([1.0, 2.0, 0.8])}
@@ -230,17 +230,17 @@ def test_bench_times_the_figures_of_a_row_in_turn_and_keeps_each_best():
             return next(seconds[name])
         return run
 
-    rates = _figures(_rounds({"raw": timer("raw"), "env": timer("env")}, repeats=3))
+    rates = figures_of(time_rounds({"raw": timer("raw"), "env": timer("env")}, repeats=3))
     assert calls == ["raw", "env"] * 3  # side by side in each round, not one after the other
     assert {k: rates[k] for k in ("raw", "env")} == {"raw": 4.0, "env": 1.25}
 
 
 def test_bench_ratios_are_the_median_of_each_rounds_ratio():
-    from hopper_envs.eval.bench import _figures, _rounds
+    from hopper_envs.eval.bench import figures_of, time_rounds
 
     # round 2's raw timing ran in a fast spell and its env timing in a slow one
     seconds = {"raw": iter([0.5, 0.25, 0.4]), "env": iter([1.0, 2.0, 0.8])}
-    figures = _figures(_rounds({k: (lambda k=k: next(seconds[k])) for k in seconds}, 3))
+    figures = figures_of(time_rounds({k: (lambda k=k: next(seconds[k])) for k in seconds}, 3))
     assert figures["raw"] == 4.0 and figures["env"] == 1.25  # the best of each
     # rounds' ratios 0.5, 0.125 and 0.5: the median, not the bests' 1.25 / 4.0 = 0.3125
     assert figures["env/raw"] == 0.5
@@ -249,22 +249,22 @@ def test_bench_ratios_are_the_median_of_each_rounds_ratio():
 
 
 def test_bench_native_python_and_bound_are_derived_round_by_round():
-    from hopper_envs.eval.bench import _figures, _python_and_bound
+    from hopper_envs.eval.bench import figures_of, python_and_bound
 
     # seconds per env step in two rounds: the native step, its physics, the batch alone
     rounds = {"raw": [4.0, 8.0], "native 64": [3.0, 5.0], "native 64 physics": [2.0, 3.5],
               "batch 64": [1.5, 2.5]}
-    derived = _python_and_bound(rounds)
+    derived = python_and_bound(rounds)
     # each round's own figures, not the best ones (min - min would give 1.0 twice)
     assert derived == {"native 64 python": [1.0, 1.5], "native 64 bound": [2.5, 4.0]}
-    figures = _figures({**rounds, **derived})
+    figures = figures_of({**rounds, **derived})
     assert figures["native 64 python/raw rounds"] == [4.0, 8.0 / 1.5]
     assert figures["native 64 bound/raw rounds"] == [1.6, 2.0]
     assert figures["native 64 bound/raw"] == 1.8  # the median of the rounds' ratios
 
 
 def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():
-    from hopper_envs.eval.bench import _paired
+    from hopper_envs.eval.bench import time_in_turn
 
     calls = []
 
@@ -274,18 +274,19 @@ def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():
             return seconds[k]
         return run
 
-    raw, native = _paired(timer("raw", [0.1, 0.2, 0.3]), timer("native", [0.4, 0.5, 0.6]), 3)
+    raw, native = time_in_turn(timer("raw", [0.1, 0.2, 0.3]), timer("native", [0.4, 0.5, 0.6]),
+                               3)
     assert calls == [("raw", 0), ("native", 0), ("raw", 1), ("native", 1), ("raw", 2),
                      ("native", 2)]
     assert (raw, native) == (0.1 + 0.2 + 0.3, 0.4 + 0.5 + 0.6)
 
 
 def test_bench_paired_timing_covers_the_steps_of_both(monkeypatch):
-    from hopper_envs.eval import bench
+    from hopper_envs.eval.bench import vector as bench
     from hopper_envs.envs.vector import BatchedVectorEnv
 
     raw_counted, native_counted = [], []
-    raw_steps, vector_step = bench._raw_steps, BatchedVectorEnv.step
+    raw_steps, vector_step = bench.raw_steps, BatchedVectorEnv.step
 
     def counting_raw(env, actions, resets, start, stop):
         raw_counted.append(stop - start)
@@ -295,7 +296,7 @@ def test_bench_paired_timing_covers_the_steps_of_both(monkeypatch):
         native_counted.append(len(actions))
         return vector_step(self, actions)
 
-    monkeypatch.setattr(bench, "_raw_steps", counting_raw)
+    monkeypatch.setattr(bench, "raw_steps", counting_raw)
     monkeypatch.setattr(BatchedVectorEnv, "step", counting_step)
     raw, native = bench.time_paired("hopper_envs/VerticalHop-v0", 120, n=8, chunk=4)
     # 120 // 8 = 15 vector steps of 8 sub-envs: four chunks, the last of 3 vector steps
@@ -305,23 +306,23 @@ def test_bench_paired_timing_covers_the_steps_of_both(monkeypatch):
 
 
 def test_bench_update_share_times_the_method_and_bounds_the_rate():
-    from hopper_envs.eval.bench import _TimedMethod, _update_share
+    from hopper_envs.eval.bench import TimedMethod, update_share
 
     class Model:
         def train(self, x):
             return 2 * x
 
     model = Model()
-    timed = _TimedMethod(model, "train")
+    timed = TimedMethod(model, "train")
     assert model.train(3) == 6 and timed.seconds > 0  # passes through, and counts
     # half of 1,000 env steps/s in the update: 2,000 were the rollouts free
-    assert _update_share({"ppo dummy": 1000.0, "ppo dummy update share": 0.5},
-                         "ppo dummy") == "50% (2,000)"
-    assert _update_share({"ppo dummy": 1000.0}, "ppo dummy") == "-"
+    assert update_share({"ppo dummy": 1000.0, "ppo dummy update share": 0.5},
+                        "ppo dummy") == "50% (2,000)"
+    assert update_share({"ppo dummy": 1000.0}, "ppo dummy") == "-"
 
 
 def test_bench_ppo_rounds_time_each_figure_in_turn_against_ppo_dummy(monkeypatch):
-    from hopper_envs.eval import bench
+    from hopper_envs.eval.bench import to_dummy, training as bench
 
     calls = []
     # round 2 ran in a slow spell: both figures took twice as long
@@ -341,15 +342,15 @@ def test_bench_ppo_rounds_time_each_figure_in_turn_against_ppo_dummy(monkeypatch
     assert out["ppo native 64/ppo dummy rounds"] == [4.0, 8.0]
     assert out["ppo native 64/ppo dummy"] == 6.0  # the rounds' median
     assert out["ppo dummy update share"] == 0.25
-    assert bench._to_dummy(out, "ppo native 64") == "6.00 (4.00-8.00)"
-    assert bench._to_dummy(out, "ppo residual") == "-"
+    assert to_dummy(out, "ppo native 64") == "6.00 (4.00-8.00)"
+    assert to_dummy(out, "ppo residual") == "-"
 
 
 def test_bench_spread_is_the_lowest_and_highest_round_ratio():
-    from hopper_envs.eval.bench import _spread
+    from hopper_envs.eval.bench import spread
 
-    assert _spread({"native 64/raw rounds": [1.62, 1.41, 1.55]}, "native 64") == "1.41-1.62"
-    assert _spread({"native 64": 1000.0}, "native 64") == "-"  # not timed in the rounds
+    assert spread({"native 64/raw rounds": [1.62, 1.41, 1.55]}, "native 64") == "1.41-1.62"
+    assert spread({"native 64": 1000.0}, "native 64") == "-"  # not timed in the rounds
 
 
 def test_bench_times_the_physics_of_a_native_vector_env_within_its_steps():
