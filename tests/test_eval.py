@@ -263,6 +263,33 @@ def test_bench_native_python_and_bound_are_derived_round_by_round():
     assert figures["native 64 bound/raw"] == 1.8  # the median of the rounds' ratios
 
 
+def test_bench_native_to_batch_is_the_median_of_the_rounds_ratios():
+    from hopper_envs.eval.bench import native_to_batch
+
+    # seconds per env step in three rounds; round 2's native timing hit a slow spell
+    rounds = {"raw": [4.0, 4.0, 4.0], "native 64": [2.0, 6.0, 2.5], "batch 64": [1.0, 1.5, 2.0]}
+    ratio = native_to_batch(rounds)
+    # each round's native steps/s over its batch steps/s: 0.5, 0.25 and 0.8
+    assert ratio == {"native 64/batch 64": 0.5, "native 64/batch 64 rounds": [0.5, 0.25, 0.8]}
+
+
+def test_bench_vector_table_gives_native_64_against_batch_64(capsys):
+    from hopper_envs.eval.bench.report import print_vector
+
+    row = {"raw": 1000.0, "native 64": 800.0, "native 64/raw": 0.8, "batch 64": 1600.0,
+           "batch 64/raw": 1.6, "native 64/batch 64": 0.5,
+           "native 64/batch 64 rounds": [0.45, 0.5, 0.62]}
+    print_vector({"hopper_envs/VerticalHop-v0": row}, ppo_repeats=1)
+    tables = [[[c.strip() for c in line.strip("|").split("|")] for line in t.splitlines()]
+              for t in capsys.readouterr().out.strip().split("\n\n") if t.startswith("|")]
+    # the vector and spread tables (without PPO figures, no PPO tables)
+    (header, _, cells), (spread_header, _, spread_cells) = tables
+    assert cells[header.index("native 64 / batch 64")] == "0.50"  # a ratio, the rounds' median
+    assert cells[header.index("native 64 (steps/s, x raw)")] == "800 (0.80)"
+    assert spread_cells[spread_header.index("native 64 / batch 64")] == "0.45-0.62"
+    assert spread_cells[spread_header.index("batch 64")] == "-"  # no rounds in this row
+
+
 def test_bench_paired_timing_runs_the_two_in_turn_chunk_by_chunk():
     from hopper_envs.eval.bench import time_in_turn
 

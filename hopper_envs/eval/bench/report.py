@@ -9,13 +9,16 @@ import sys
 from hopper_envs.eval.bench.single import per_step_ratio
 
 SINGLE_COLUMNS = ("raw", "env", "gym.make", "baseline", "residual")
+#: the vector table's ``native 64 / batch 64`` column, a ratio alone (``native_to_batch``),
+#: the median of the rounds' ratios under the record's ``"native 64/batch 64"``
+NATIVE_TO_BATCH = "native 64 / batch 64"
 VECTOR_COLUMNS = ("native 1", "native 16", "native 64", "native 64 paired",
                   "native 64 physics", "batch 64", "native 64 python", "native 64 bound",
-                  "sync 16", "async 16",
+                  NATIVE_TO_BATCH, "sync 16", "async 16",
                   "residual 64", "ppo dummy", "ppo native", "ppo native 64",
                   "ppo residual", "ppo residual 16")
 SPREAD_COLUMNS = ("native 16", "native 64", "native 64 paired", "native 64 physics",
-                  "batch 64", "native 64 python", "native 64 bound")
+                  "batch 64", "native 64 python", "native 64 bound", NATIVE_TO_BATCH)
 PPO_COLUMNS = ("ppo dummy", "ppo native", "ppo native 64", "ppo residual", "ppo residual 16")
 
 
@@ -73,6 +76,9 @@ def print_single(results: dict) -> None:
 
 
 def _vector_cell(row: dict, column: str) -> str:
+    if column == NATIVE_TO_BATCH:
+        ratio = row.get("native 64/batch 64")
+        return "-" if ratio is None else f"{ratio:.2f}"
     return f"{row[column]:,.0f} ({ratio_to_raw(row, column):.2f})" if column in row else "-"
 
 
@@ -81,8 +87,9 @@ def print_vector(vector: dict, ppo_repeats: int) -> None:
     the native env against the bare physics; the lowest and highest round of the figures
     timed in rounds; and, where PPO was timed, its update's share and PPO against ``ppo
     dummy``."""
-    print("\n| env (vector) | " + " | ".join(f"{c} (steps/s, x raw)" for c in VECTOR_COLUMNS)
-          + " |")
+    print("\n| env (vector) | " + " | ".join(
+        c if c == NATIVE_TO_BATCH else f"{c} (steps/s, x raw)" for c in VECTOR_COLUMNS)
+        + " |")
     print("|---|" + "---|" * len(VECTOR_COLUMNS))
     for env_id, r in vector.items():
         print(f"| {_name(env_id)} | "
@@ -90,7 +97,9 @@ def print_vector(vector: dict, ppo_repeats: int) -> None:
     print("\nx raw, lowest-highest over the rounds (the table gives their median):\n\n"
           "| env (vector) | " + _header(SPREAD_COLUMNS))
     for env_id, r in vector.items():
-        print(f"| {_name(env_id)} | " + " | ".join(spread(r, k) for k in SPREAD_COLUMNS) + " |")
+        print(f"| {_name(env_id)} | " + " | ".join(
+            spread(r, "native 64", "batch 64") if k == NATIVE_TO_BATCH else spread(r, k)
+            for k in SPREAD_COLUMNS) + " |")
     if any(f"{k} update share" in r for r in vector.values() for k in PPO_COLUMNS):
         print("\nPPO's update (PPO.train) as a share of its time, and in brackets the env "
               "steps/s were the rollouts free:\n\n| env (vector) | " + _header(PPO_COLUMNS))

@@ -170,6 +170,17 @@ def python_and_bound(rounds: dict[str, list[float]]) -> dict[str, list[float]]:
             "native 64 bound": [b + t for b, t in zip(rounds["batch 64"], python)]}
 
 
+def native_to_batch(rounds: dict[str, list[float]]) -> dict[str, float | list[float]]:
+    """``native 64 / batch 64``: how close the native vector env at N = 64 runs to the bare
+    physics of the same model (``batch 64``, ``time_batch``), the ratio of their steps/s
+    within each round of one run, timed one after the other, and its median over the
+    rounds: ``"native 64/batch 64"``, and every round's under ``"native 64/batch 64
+    rounds"`` (``figures_of`` with ``batch 64`` as the base). 1 is the physics ceiling; the
+    rest is the native env's own Python."""
+    ratios = figures_of({k: rounds[k] for k in ("batch 64", "native 64")}, base="batch 64")
+    return {k: ratios[k] for k in ("native 64/batch 64", "native 64/batch 64 rounds")}
+
+
 def bench_vector(env_id: str, raw: float, steps: int, repeats: int,
                  with_policy: bool) -> dict:
     """The vector table's row of ``env_id``, in env steps/s. In ``repeats`` rounds
@@ -180,7 +191,8 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int,
     which also gives ``native 64 physics``), and ``batch 64`` (``time_batch``). From those
     rounds, ``native 64 python`` and ``native 64 bound`` (``python_and_bound``). Each
     figure's ratio to raw is the median of its rounds' (``"<figure>/raw"``; every round's
-    under ``"<figure>/raw rounds"``).
+    under ``"<figure>/raw rounds"``), and ``native 64``'s to ``batch 64`` is
+    ``native 64 / batch 64`` (``native_to_batch``).
 
     Then ``native 64 paired`` (``time_paired``, ``repeats`` times), and, each the best of
     ``repeats`` timings and against the best raw: ``sync 16`` and ``async 16``, Gymnasium's
@@ -205,7 +217,7 @@ def bench_vector(env_id: str, raw: float, steps: int, repeats: int,
     rounds = time_rounds(timers, repeats)
     rounds["native 64 physics"] = physics  # one per round, from the native 64 timer
     rounds.update(python_and_bound(rounds))
-    out = {"raw single env table": raw, **figures_of(rounds)}
+    out = {"raw single env table": raw, **figures_of(rounds), **native_to_batch(rounds)}
     paired = [time_paired(env_id, steps) for _ in range(repeats)]  # (raw, native) seconds
     out["native 64 paired"] = 1.0 / min(native for _, native in paired)
     out["native 64 paired/raw rounds"] = [r / native for r, native in paired]
