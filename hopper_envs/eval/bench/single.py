@@ -60,7 +60,8 @@ def time_residual(env_id: str, actions) -> float:
     the learned part, on the first quarter of ``actions``' steps: the first training seed
     of a shipped residual if there is one (its own env and wrappers), else a fresh PPO
     ``MlpPolicy`` on the residual env with scale 0.3."""
-    from hopper_envs.train.policies import load_policy, make_env
+    from hopper_envs.train.envs import make_env
+    from hopper_envs.train.loading import load_policy
 
     runs = shipped_residual_runs(env_id)
     if runs:

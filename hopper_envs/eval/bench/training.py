@@ -4,7 +4,6 @@ the share of its time in PPO's update (``bench_ppo``), and SB3 against Ray RLlib
 
 from __future__ import annotations
 
-import functools
 import time
 
 import numpy as np
@@ -25,8 +24,10 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from hopper_envs.train import policies
-    from hopper_envs.train.train import _expression, algo_arguments, load_hyperparams
+    from hopper_envs.train.envs import EnvRecipe
+    from hopper_envs.train.recipe import (algo_arguments, load_hyperparams, policy_arguments,
+                                          zoo_expression)
+    from hopper_envs.train.sb3 import build_model
     from hopper_envs.train.vec_env import make_venv
 
     torch.set_num_threads(1)
@@ -34,19 +35,13 @@ def time_ppo(env_id: str, vec: str, steps: int, n_envs: int | None = None,
     if n_envs is not None:
         rollout = config["n_envs"] * config["n_steps"]
         config["n_envs"], config["n_steps"] = n_envs, max(1, rollout // n_envs)
-    env_kwargs = config.get("env_kwargs") or {}
-    residual = "residual_scale" in config
-    scale = float(config.get("residual_scale", 0.0))
-    repeat = int(config.get("action_repeat", 1))
-
-    env_fn = functools.partial(policies.make_env, env_id, env_kwargs, residual, scale, repeat)
-    venv = make_venv(vec, env_id, config["n_envs"], 0, env_fn, env_kwargs, residual, scale,
-                     repeat)
+    recipe = EnvRecipe.from_config(env_id, config, residual="residual_scale" in config)
+    repeat = recipe.action_repeat
+    venv = make_venv(vec, recipe, config["n_envs"], 0)
     if config.get("normalize"):
-        venv = VecNormalize(venv, **_expression(config["normalize"]))
-    kwargs = algo_arguments(config)
-    model = PPO(config["policy"], venv, seed=0, device="cpu",
-                policy_kwargs=_expression(config.get("policy_kwargs", "dict()")), **kwargs)
+        venv = VecNormalize(venv, **zoo_expression(config["normalize"]))
+    model = build_model(PPO, config, venv, 0, policy_arguments(config, env_id),
+                        algo_arguments(config))
     rollout = config["n_envs"] * config["n_steps"]  # agent steps
     total = max(rollout, steps // repeat // rollout * rollout)
     updating = TimedMethod(model, "train")

@@ -131,7 +131,8 @@ def time_residual_vector(env_id: str, steps: int, n: int = 64) -> float:
     (its baseline on the batch's arrays, else one per sub-env on a looped batch) with
     batched inference: the first training seed of a shipped residual policy, else a fresh
     PPO ``MlpPolicy`` with scale 0.3."""
-    from hopper_envs.train.policies import LearnedPolicy, make_vector_env
+    from hopper_envs.train.envs import make_vector_env
+    from hopper_envs.train.policies import LearnedPolicy
 
     runs = shipped_residual_runs(env_id)
     if runs:
