@@ -9,9 +9,10 @@ Importing the package registers every environment under the ``hopper_envs/`` nam
 
 from gymnasium.envs.registration import register, registry
 
+from hopper_envs._legacy import install_fallback
 from hopper_envs.tasks import TASKS, TaskSpec, task
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 #: every environment id of the suite, in registration order
 ENV_IDS = tuple(TASKS)
@@ -28,5 +29,6 @@ def register_envs() -> None:
 
 
 register_envs()
+install_fallback()  # files of 0.1 name train.*, baselines.*: hopper_envs/_legacy.py
 
 __all__ = ["ENV_IDS", "TASKS", "TaskSpec", "register_envs", "task"]

@@ -12,6 +12,11 @@ Files written before then name the old modules: an SB3 ``model.zip`` pickles
 hides, for that time only, any module of the user's that holds one of the old names.
 :func:`alias_package` makes the mapping permanent; the checkout's top-level entry-point
 folders call it, so ``python -m train`` and old import lines keep working from a checkout.
+:func:`install_fallback` (run when ``hopper_envs`` is imported) adds the mapping as the
+last resort of the import system: an old name then imports the new module only where no
+module of that name exists, so a user's own ``train.py`` or ``baselines/`` always wins,
+while an rl-zoo ``config.yml`` of 0.1 (``env_wrapper: baselines.residual...``) still
+loads beside an installed wheel.
 """
 
 from __future__ import annotations
@@ -51,6 +56,7 @@ class _AliasFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
 
 _FINDER = _AliasFinder()
+_FALLBACK = _AliasFinder()
 
 
 def alias_package(name: str) -> None:
@@ -59,6 +65,13 @@ def alias_package(name: str) -> None:
     if _FINDER not in sys.meta_path:
         sys.meta_path.insert(0, _FINDER)
     sys.modules[name] = importlib.import_module(new_name(name))
+
+
+def install_fallback() -> None:
+    """Let the old names import the new modules where nothing else provides them (the end
+    of ``sys.meta_path``, after every path finder; idempotent)."""
+    if _FALLBACK not in sys.meta_path:
+        sys.meta_path.append(_FALLBACK)
 
 
 @contextlib.contextmanager

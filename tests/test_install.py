@@ -152,6 +152,27 @@ def test_the_commands_run_the_suite_beside_a_users_own_files(built, tmp_path):
     assert len(record[0]["episodes"]) == 1 and record[0]["policy"], record
 
 
+def test_the_old_names_are_a_last_resort(built, tmp_path):
+    """Beside the wheel, ``baselines.residual`` (an rl-zoo ``config.yml`` of 0.1) imports
+    the suite's module where the user has no ``baselines`` of their own, and the user's
+    own where they do."""
+    _, python, _ = built
+    old = ("import hopper_envs, baselines.residual as old, hopper_envs.baselines.residual as "
+           "new; assert old is new and old.BaselineResidual is new.BaselineResidual; "
+           "print('aliased')")
+    done = subprocess.run([str(python), "-c", old], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=300, env=_clean_env())
+    assert done.returncode == 0 and "aliased" in done.stdout, done.stderr[-3000:]
+    (tmp_path / "baselines").mkdir()
+    (tmp_path / "baselines" / "__init__.py").write_text(USER_FILES["baselines/__init__.py"])
+    mine = "import hopper_envs, baselines; print(baselines.__file__)"
+    done = subprocess.run([str(python), "-c", mine], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=300, env=_clean_env())
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "the user own baselines ran" in done.stdout
+    assert str(tmp_path / "baselines") in done.stdout, done.stdout
+
+
 def test_an_old_run_folder_loads_beside_a_users_own_train_module(monkeypatch):
     """``train.features`` in a model.zip of before 0.2 resolves to
     ``hopper_envs.train.features`` while it loads, even where the user has a module called
