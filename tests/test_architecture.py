@@ -115,7 +115,7 @@ def test_no_module_imports_a_private_name_of_another():
     for name, path in modules.items():
         for module, attribute in _imports(name, path, modules):
             owner = _private_to(module)
-            if owner is not None and not name.startswith(owner + "."):
+            if owner is not None and name != owner and not name.startswith(owner + "."):
                 private.append(f"{name} imports the private module {module}")
             if attribute and attribute.startswith("_") and not attribute.startswith("__"):
                 private.append(f"{name} imports {module}:{attribute}")
