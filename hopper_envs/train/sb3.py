@@ -37,11 +37,25 @@ from hopper_envs.train.vec_env import ActionCost, default_vec, has_native, make_
 ALGOS = {"ppo": PPO, "sac": SAC}
 
 
+#: PPO's Adam as SB3 makes it (``eps=1e-5``), with torch's multi-tensor (``foreach``)
+#: kernels, which torch uses on CUDA only unless asked: on the CPU they update every
+#: parameter in a few calls instead of one loop step each, with the same weights bit for
+#: bit (``tests/test_sb3.py``)
+PPO_OPTIMIZER = {"eps": 1e-5, "foreach": True}
+
+
 def build_model(algo_cls, config: dict, venv, seed: int, policy_kwargs: dict,
-                algo_kwargs: dict, verbose: int = 0, tensorboard_log: str | None = None):
+                algo_kwargs: dict, verbose: int = 0, tensorboard_log: str | None = None,
+                foreach: bool = True):
     """A new SB3 model of a run's recipe: ``algo_cls`` with the recipe's policy
     (``config["policy"]``) and arguments (``recipe.policy_arguments``,
-    ``recipe.algo_arguments``) on ``venv``, seeded with ``seed``, on the CPU."""
+    ``recipe.algo_arguments``) on ``venv``, seeded with ``seed``, on the CPU. A PPO
+    policy whose recipe leaves the optimizer alone gets ``PPO_OPTIMIZER`` (``foreach``
+    False: SB3's own, the for-loop kernels)."""
+    policy_kwargs = dict(policy_kwargs)
+    if foreach and algo_cls is PPO and "optimizer_kwargs" not in policy_kwargs \
+            and "optimizer_class" not in policy_kwargs:
+        policy_kwargs["optimizer_kwargs"] = dict(PPO_OPTIMIZER)
     return algo_cls(config["policy"], venv, seed=seed, device="cpu", verbose=verbose,
                     tensorboard_log=tensorboard_log, policy_kwargs=policy_kwargs,
                     **algo_kwargs)
