@@ -446,25 +446,3 @@ def test_eval_gif_flag_writes_one_animation_per_policy(tmp_path):
             gif.seek(gif.n_frames - 1)
             frames.append(np.asarray(gif.convert("RGB")))
     assert not np.array_equal(*frames)  # the baseline turns the body, zero torque does not
-
-
-def test_curves_plots_runs_side_by_side_and_names_a_bad_metric(tmp_path, capsys):
-    from hopper_envs.eval.curves import main
-
-    curve = {"env_id": "hopper_envs/ForwardHop-v0", "timesteps": [1000, 2000],
-             "return": [1.0, 2.0], "metrics": [{"speed_error_mps": 0.1},
-                                                {"speed_error_mps": 0.05}],
-             "baseline": {"return": 1.5, "speed_error_mps": 0.07}}
-    runs = []
-    for name, repeat in (("a", 1), ("b", 10)):
-        run = tmp_path / name
-        run.mkdir()
-        (run / "learning_curve.json").write_text(json.dumps(curve))
-        (run / "run.json").write_text(json.dumps({"action_repeat": repeat}))
-        runs.append(str(run))
-    out = tmp_path / "curves.png"
-    assert main([*runs, "--metric", "speed_error_mps", "--out", str(out)]) == 0
-    assert out.stat().st_size > 1000
-    with pytest.raises(SystemExit):
-        main([*runs, "--metric", "apex_error_m", "--out", str(out)])
-    assert "speed_error_mps" in capsys.readouterr().err

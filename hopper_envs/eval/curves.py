@@ -1,44 +1,74 @@
-"""``python -m eval curves``: the learning curves of training runs side by side.
+"""``python -m eval curves RUN_GLOB... --plot FILE [--json FILE]``: learning curves.
 
-Plots each run's ``learning_curve.json`` (its evaluations during training, on the same
-validation episodes for every run of an env) with ``eval.plots.learning_curves``: return
-and one task metric against env steps, the baseline dashed. For example, two recipes'
-seeds against each other::
+Reads run folders of either engine (their ``learning_curve.json``: the validation
+evaluations during training, so no test seed is touched), groups the training seeds of
+each recipe (``hopper_envs.eval.learning.variant_of``), and draws per task the success
+rate and the headline metric against env steps and against wall-clock seconds: the
+seeds' median, the band of their lowest to highest, and the baseline on the same
+episodes. ``--json`` writes the same figures. For example, a shipped policy's three
+seeds against two new recipes::
 
-    python -m eval curves --metric speed_error_mps --out media/curves.png \\
-        runs/FH_res_ar10__{0,1,2} runs/FH_res_ar10_n16__{0,1,2}
+    python -m eval curves 'hopper_envs/eval/policies/ForwardHop-v0/ppo_residual/seed_*' \\
+        'runs/FH_a__*' 'runs/FH_b__*' --plot media/curves.png --json curves.json
 """
 
 from __future__ import annotations
 
 import argparse
+import glob
 import json
 from pathlib import Path
 
-from hopper_envs.eval.plots import learning_curves
+from hopper_envs.eval.learning import (group_curves, load_curve, plot_curves, reach_target,
+                                       steps_to_reach, summarize)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m eval curves``."""
     p = argparse.ArgumentParser(prog="python -m eval curves",
                                 description=__doc__.split("\n")[0])
-    p.add_argument("runs", nargs="+", type=Path, help="run folders (their learning_curve.json)")
-    p.add_argument("--metric", required=True, help="a task metric of the runs' env")
-    p.add_argument("--out", required=True, type=Path, help="the PNG to write")
+    p.add_argument("runs", nargs="+",
+                   help="run folders or glob patterns of them (quoted, so that the glob is "
+                        "this command's)")
+    p.add_argument("--plot", "--out", dest="plot", type=Path, default=None,
+                   help="the PNG to write")
+    p.add_argument("--json", type=Path, default=None,
+                   help="the figures as JSON: per recipe, its seeds' median and spread")
     return p
+
+
+def run_folders(patterns: list[str]) -> list[Path]:
+    """The run folders of ``patterns`` (each a folder or a glob), in order, each once;
+    ``ValueError`` names a pattern that matches none."""
+    found: list[Path] = []
+    for pattern in patterns:
+        matches = sorted(glob.glob(pattern)) or ([pattern] if Path(pattern).is_dir() else [])
+        if not matches:
+            raise ValueError(f"{pattern}: no run folder matches")
+        found += [Path(m) for m in matches if Path(m) not in found]
+    return found
 
 
 def main(argv=None) -> int:
     p = build_parser()
     args = p.parse_args(argv)
-    curves = {}
-    for run in args.runs:
-        path = run / "learning_curve.json"
-        if not path.is_file():
-            p.error(f"{run}: no learning_curve.json in it")
-        metrics = json.loads(path.read_text())["metrics"]
-        if metrics and args.metric not in metrics[0]:
-            p.error(f"--metric {args.metric!r}: {run} logs {sorted(metrics[0])}")
-        curves[run.name] = path
-    print(f"wrote {learning_curves(curves, args.metric, args.out)}")
+    if args.plot is None and args.json is None:
+        p.error("nothing to write: give --plot FILE, --json FILE or both")
+    try:
+        curves = [load_curve(run) for run in run_folders(args.runs)]
+    except (ValueError, FileNotFoundError) as error:
+        p.error(str(error))
+    summaries = [summarize(group) for group in group_curves(curves).values()]
+    for s in summaries:
+        target, reached = reach_target(s), steps_to_reach(s)
+        print(f"{s['env_id']} {s['variant']}: {len(s['runs'])} seeds, "
+              f"{s['env_steps'][-1] if s['env_steps'] else 0:,} env steps evaluated"
+              + ("" if target is None else f"; {target} " + (
+                  f"at {reached:,} env steps" if reached is not None else "not reached")))
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(summaries, indent=1) + "\n")
+        print(f"wrote {args.json}")
+    if args.plot is not None:
+        print(f"wrote {plot_curves(summaries, args.plot)}")
     return 0

@@ -29,7 +29,7 @@ from pathlib import Path
 
 
 import hopper_envs
-from hopper_envs.eval.plots import learning_curves
+from hopper_envs.eval.learning import group_curves, load_curve, plot_curves, summarize
 from hopper_envs.protocol import SPLITS, check_seeds, first_seed, rank_key
 from hopper_envs.rollout import (BATCH_EPISODES, command_grid, run_episode, run_seeded,
                                  summarize)
@@ -291,8 +291,9 @@ def main(argv=None) -> int:
             for pol in policies:
                 if isinstance(pol, policy_lib.SeedGroup):
                     curves.update(pol.learning_curves)
-            curve = learning_curves(curves, TASKS[env_id].table_metrics[0],
-                                    plot_dir / "learning_curves.png")
+            curve = plot_curves([summarize(group) for group in group_curves(
+                [load_curve(path.parent) for path in curves.values()]).values()],
+                plot_dir / "learning_curves.png") if curves else None
             for path in written + ([curve] if curve else []):
                 print(f"wrote {path}", file=sys.stderr)
         if env is not None:

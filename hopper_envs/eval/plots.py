@@ -11,7 +11,7 @@ from hopper_envs.physics.rabbit import swap_legs
 from hopper_envs.rollout import run_episode
 
 
-def _pyplot():
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -20,7 +20,7 @@ def _pyplot():
     return plt
 
 
-def _save(plt, fig, path: Path) -> Path:
+def save(plt, fig, path: Path) -> Path:
     """Lay out, write (PNG, 110 dpi) and close ``fig``; return ``path``."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -33,7 +33,7 @@ def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     limit cycle (the document's fig. 13)."""
     from hopper_envs.baselines.energy_pumping import EnergyPumpingController
 
-    plt = _pyplot()
+    plt = pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
 
@@ -51,7 +51,7 @@ def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         ax.axvline(2.0, color="k", lw=0.6, ls=":")
         ax.set(title=f"{name}: apex per hop (dashed: command)", xlabel="time (s)",
                ylabel="apex above standing (m)")
-    written.append(_save(plt, fig, out_dir / "apex_per_hop.png"))
+    written.append(save(plt, fig, out_dir / "apex_per_hop.png"))
 
     u = env.unwrapped
     controller = EnergyPumpingController(u)
@@ -77,14 +77,14 @@ def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         ax.set(title=f"{name}: stance phase portrait", xlabel="x1 = l - l0 + mg/k (m)",
                ylabel="x2 = l_dot / omega (m)")
         ax.legend(fontsize=7, loc="upper right")
-    written.append(_save(plt, fig, out_dir / "phase_portrait.png"))
+    written.append(save(plt, fig, out_dir / "phase_portrait.png"))
     return written
 
 
 def forward_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     """Forward speed (0.5 s moving average) against the command, body pitch over time,
     and a filmstrip of the first policy's mid-range episode."""
-    plt = _pyplot()
+    plt = pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     window = max(1, int(round(0.5 / env.unwrapped.dt)))
@@ -103,7 +103,7 @@ def forward_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         axes[0, col].set(title=f"{name}: forward speed, 0.5 s average (dashed: command)",
                          ylabel="m/s")
         axes[1, col].set(title=f"{name}: body pitch", xlabel="time (s)", ylabel="rad")
-    written.append(_save(plt, fig, out_dir / "speed_and_pitch.png"))
+    written.append(save(plt, fig, out_dir / "speed_and_pitch.png"))
     strip = filmstrip(results, out_dir / "filmstrip.png")
     if strip is not None:
         written.append(strip)
@@ -123,7 +123,7 @@ def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
             if (row := _filmstrip_row(name, episodes, frames, seconds, span, episode, size))]
     if not rows:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     columns = max(len(images) for _, images in rows)
     fig = plt.figure(figsize=(2.2 * size[0] / 320 * columns, 2.0 * size[1] / 240 * len(rows)))
     for (caption, images), sub in zip(rows, np.atleast_1d(fig.subfigures(len(rows), 1))):
@@ -133,7 +133,7 @@ def filmstrip(results: dict[str, list], path: Path, frames: int = 8,
         for ax in axes:
             ax.axis("off")
         sub.suptitle(caption, fontsize=8)
-    return _save(plt, fig, path)
+    return save(plt, fig, path)
 
 
 def _filmstrip_row(name: str, episodes: list, frames: int, seconds: float, span, episode,
@@ -169,44 +169,6 @@ def _filmstrip_row(name: str, episodes: list, frames: int, seconds: float, span,
     return f"{name}: seed {ep.seed}, command {ep.options}, {caption}", images
 
 
-def learning_curves(curves: dict[str, Path], metric: str, out_path: Path) -> Path | None:
-    """Evaluation return and the task metric ``metric`` against environment steps, one
-    line per run (``learning_curve.json`` of each run), with the analytic baseline on the
-    same evaluation episodes as a dashed line. A run with an action repeat K (its
-    ``run.json``) logs agent steps: K env steps each."""
-    if not curves:
-        return None
-    import json
-
-    plt = _pyplot()
-    fig, (ax_ret, ax_met) = plt.subplots(1, 2, figsize=(11, 4))
-    baseline, values = None, []
-    for name, path in curves.items():
-        data = json.loads(Path(path).read_text())
-        meta = Path(path).parent / "run.json"
-        repeat = json.loads(meta.read_text()).get("action_repeat", 1) if meta.is_file() else 1
-        steps = [repeat * t for t in data["timesteps"]]
-        ax_ret.plot(steps, data["return"], ".-", label=name)
-        run_values = [m[metric] for m in data["metrics"]]
-        ax_met.plot(steps, run_values, ".-", label=name)
-        values += run_values
-        baseline = data.get("baseline") or baseline
-    if baseline is not None:
-        ax_ret.axhline(baseline["return"], color="k", ls="--", lw=1, label="baseline")
-        if metric in baseline:  # (the baseline reference has the episode metrics, no rate)
-            ax_met.axhline(baseline[metric], color="k", ls="--", lw=1, label="baseline")
-    # an error spanning decades on a log axis; a rate (or anything with zeros) on a linear one
-    wide = values and min(values) > 0 and max(values) > 10 * min(values)
-    ax_ret.set(xlabel="environment steps", ylabel="evaluation return",
-               title="learning curves: return")
-    ax_met.set(xlabel="environment steps", ylabel=metric, title=f"learning curves: {metric}",
-               yscale="log" if wide else "linear")
-    ax_ret.legend()
-    ax_met.legend()
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    return _save(plt, fig, out_path)
-
-
 def selection_curves(record: dict, out_path: Path, baseline: dict | None = None) -> Path:
     """A selection's validation scores (``eval.select.select``'s record) against the
     training step of each candidate: success rate and falls, one line per training seed,
@@ -214,7 +176,7 @@ def selection_curves(record: dict, out_path: Path, baseline: dict | None = None)
     selected model circled; ``baseline`` (a summary on the same episodes) as a dashed
     line. Where the learning curves score a few evaluation episodes, this scores the
     selection's own (50 or more)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax_s, ax_f) = plt.subplots(1, 2, figsize=(11, 4))
     for run in record["runs"]:
         placed = [c for c in run["candidates"] if c.get("step") is not None]
@@ -245,7 +207,7 @@ def selection_curves(record: dict, out_path: Path, baseline: dict | None = None)
              title="validation falls")
     ax_s.legend(fontsize=8)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    return _save(plt, fig, out_path)
+    return save(plt, fig, out_path)
 
 
 def _flip_flight(ep) -> tuple[int, int] | None:
@@ -266,7 +228,7 @@ def front_flip(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     retraction; apex height per hop; a filmstrip of the first policy's flip."""
     from hopper_envs.envs.flip_tracker import TWO_PI
 
-    plt = _pyplot()
+    plt = pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     fig, axes = plt.subplots(2, len(results), figsize=(5.5 * len(results), 6.5),
@@ -294,7 +256,7 @@ def front_flip(results: dict[str, list], out_dir: Path, env) -> list[Path]:
                ylabel="pitch change (deg)")
         ax_r.set(title="tail retraction", xlabel="time from the flip take-off (s)",
                  ylabel="mm")
-    written.append(_save(plt, fig, out_dir / "pitch_through_flip.png"))
+    written.append(save(plt, fig, out_dir / "pitch_through_flip.png"))
 
     fig, axes = plt.subplots(1, len(results), figsize=(5.5 * len(results), 3.8),
                              squeeze=False, sharey=True)
@@ -307,7 +269,7 @@ def front_flip(results: dict[str, list], out_dir: Path, env) -> list[Path]:
                 ax.plot(t, h, ".-", color=cmap(i / max(1, len(episodes) - 1)), lw=0.6, ms=3)
         ax.set(title=f"{name}: apex per hop", xlabel="time (s)",
                ylabel="apex above standing (m)")
-    written.append(_save(plt, fig, out_dir / "hop_height_per_hop.png"))
+    written.append(save(plt, fig, out_dir / "hop_height_per_hop.png"))
 
     def flipped(episodes):
         return next((e for e in episodes if _flip_flight(e) is not None), None)
@@ -340,7 +302,7 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
     from hopper_envs.baselines.hzd.gait import gait_for_speed
     from hopper_envs.baselines.hzd.model import RabbitModel
 
-    plt = _pyplot()
+    plt = pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
     idx = env.unwrapped.observation_structure
     dt = env.unwrapped.dt
@@ -372,7 +334,7 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
         ax.set(title=f"{name}: limit cycle, command {ep.options['target_speed']:.2f} m/s",
                xlabel="theta (rad)", ylabel="theta_dot (rad/s)")
         ax.legend(fontsize=7)
-    written.append(_save(plt, fig, out_dir / "limit_cycle.png"))
+    written.append(save(plt, fig, out_dir / "limit_cycle.png"))
 
     labels = ("hip_s", "knee_s", "hip_w", "knee_w")
     fig, axes = plt.subplots(len(names), 4, figsize=(16, 2.8 * len(names)), squeeze=False)
@@ -395,7 +357,7 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
             ax.set(title=f"{name}: {labels[col]} (H0 q row {col})", xlabel="time (s)",
                    ylabel="rad")
         axes[row, 0].legend(fontsize=7)
-    written.append(_save(plt, fig, out_dir / "bezier_tracking.png"))
+    written.append(save(plt, fig, out_dir / "bezier_tracking.png"))
     return written
 
 
@@ -403,7 +365,7 @@ def tail_reorient_3d(results: dict[str, list], out_dir: Path, env) -> list[Path]
     """Attitude error over the flight for every episode of each policy (log scale, the 5
     degree success line), and the tail joint trajectories of three episodes (smallest,
     middle and largest command)."""
-    plt = _pyplot()
+    plt = pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     cmap = plt.get_cmap("viridis")
@@ -417,7 +379,7 @@ def tail_reorient_3d(results: dict[str, list], out_dir: Path, env) -> list[Path]
         ax.axhline(5.0, color="k", lw=0.6, ls="--")
         ax.set(title=f"{name}: attitude error (colour: command angle)", xlabel="time (s)",
                ylabel="geodesic error (deg)", yscale="log")
-    written.append(_save(plt, fig, out_dir / "attitude_error.png"))
+    written.append(save(plt, fig, out_dir / "attitude_error.png"))
 
     fig, axes = plt.subplots(3, len(results), figsize=(5.5 * len(results), 7), squeeze=False,
                              sharex=True)
@@ -431,5 +393,5 @@ def tail_reorient_3d(results: dict[str, list], out_dir: Path, env) -> list[Path]
         axes[1, col].set(title=f"{name}: tail yaw", ylabel="rad")
         axes[2, col].set(title=f"{name}: tail extension", ylabel="m", xlabel="time (s)")
         axes[0, col].legend(fontsize=7)
-    written.append(_save(plt, fig, out_dir / "tail_joints.png"))
+    written.append(save(plt, fig, out_dir / "tail_joints.png"))
     return written
