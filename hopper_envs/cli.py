@@ -18,17 +18,19 @@ from hopper_envs.tasks import load_reference
 PARSERS = {
     ("train",): "hopper_envs.train.cli:build_parser",
     ("eval",): "hopper_envs.eval.evaluate:build_parser",
-    ("eval", "bench"): "hopper_envs.eval.bench:build_parser",
+    ("eval", "bench"): "hopper_envs.eval.bench.cli:build_parser",
     ("eval", "select"): "hopper_envs.eval.select:build_parser",
     ("eval", "curves"): "hopper_envs.eval.curves:build_parser",
+    ("eval", "benchmark"): "hopper_envs.eval.benchmark:build_parser",
 }
 
 USAGE = """usage: hopper-envs {train,eval} ...
 
   hopper-envs train --env ID --algo ppo|sac [--residual] ...   train a policy
   hopper-envs eval [--env ID] [--policy ...] ...                evaluate baselines and policies
-  hopper-envs eval bench|select|curves ...                      benchmark, model selection,
-                                                                learning curves
+  hopper-envs eval bench|select|curves|benchmark ...            speed benchmark, model
+                                                                selection, learning curves,
+                                                                the learning benchmark page
 
 Each takes --help."""
 

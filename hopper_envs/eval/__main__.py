@@ -1,6 +1,7 @@
-"""``python -m hopper_envs.eval [bench|select|curves] ...`` (``hopper-envs eval ...``;
+"""``python -m hopper_envs.eval [bench|select|curves|benchmark] ...`` (``hopper-envs eval ...``;
 ``python -m eval ...`` from a checkout): evaluation (default), the steps/s benchmark, model
-selection on the validation seeds, or training runs' learning curves."""
+selection on the validation seeds, training runs' learning curves, or the generated
+learning benchmark page."""
 
 import os
 import sys
@@ -13,7 +14,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 SUBCOMMANDS = {"bench": "hopper_envs.eval.bench", "select": "hopper_envs.eval.select",
-               "curves": "hopper_envs.eval.curves"}
+               "curves": "hopper_envs.eval.curves", "benchmark": "hopper_envs.eval.benchmark"}
 
 
 def main(argv=None) -> int:

@@ -18,7 +18,8 @@ from hopper_envs.eval.bench.vector import bench_vector
 from hopper_envs.tasks import task
 
 
-def parser() -> argparse.ArgumentParser:
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m eval bench``."""
     p = argparse.ArgumentParser(prog="python -m eval bench", description=__doc__.split("\n")[0])
     p.add_argument("--env", action="append", default=None, help="env id (repeatable)")
     p.add_argument("--steps", type=int, default=20_000)
@@ -42,7 +43,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    p = parser()
+    p = build_parser()
     args = p.parse_args(argv)
     if args.steps < 10 or args.repeats < 1 or args.ppo_repeats < 1:
         p.error("--steps must be >= 10, and --repeats and --ppo-repeats >= 1")
