@@ -136,11 +136,13 @@ def test_spec_references_are_strings_imported_on_first_use():
     assert all(isinstance(f.name, str) for f in dataclasses.fields(TaskSpec))
 
 
-def test_readme_results_table_is_the_one_eval_writes(tmp_path):
-    from hopper_envs.eval.evaluate import TABLE_BEGIN, TABLE_END, write_readme_table
+def test_results_page_table_is_the_one_eval_writes(tmp_path):
+    from hopper_envs.eval.evaluate import (RESULTS_PAGE, TABLE_BEGIN, TABLE_END,
+                                           write_results_table)
     from hopper_envs.train.policies import shipped_runs
 
-    text = (ROOT / "README.md").read_text()
+    assert RESULTS_PAGE == ROOT / "docs" / "results.md"
+    text = RESULTS_PAGE.read_text()
     block = text[text.index(TABLE_BEGIN) + len(TABLE_BEGIN):text.index(TABLE_END)]
     rows = [line.split("|")[1:3] for line in block.strip().splitlines()[2:]]
     expected = [(spec.name, policy) for spec in TASKS.values()
@@ -148,10 +150,10 @@ def test_readme_results_table_is_the_one_eval_writes(tmp_path):
                 + [r.name for r in shipped_runs(spec.env_id)]]
     assert [(e.strip(), p.strip()) for e, p in rows] == expected
 
-    readme = tmp_path / "README.md"
-    readme.write_text(f"intro\n{TABLE_BEGIN}\nold\n{TABLE_END}\nafter\n")
-    assert write_readme_table(readme, "| new |")
-    assert readme.read_text() == f"intro\n{TABLE_BEGIN}\n| new |\n{TABLE_END}\nafter\n"
-    readme.write_text("no table here\n")
-    assert not write_readme_table(readme, "| new |")
-    assert readme.read_text() == "no table here\n"
+    page = tmp_path / "results.md"
+    page.write_text(f"intro\n{TABLE_BEGIN}\nold\n{TABLE_END}\nafter\n")
+    assert write_results_table(page, "| new |")
+    assert page.read_text() == f"intro\n{TABLE_BEGIN}\n| new |\n{TABLE_END}\nafter\n"
+    page.write_text("no table here\n")
+    assert not write_results_table(page, "| new |")
+    assert page.read_text() == "no table here\n"

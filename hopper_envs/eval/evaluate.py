@@ -3,7 +3,8 @@
     python -m eval                                   # every env: baseline vs shipped
     python -m eval --env hopper_envs/VerticalHop-v0 --policy baseline --episodes 20 \\
         --seed 10000 --json out.json --plots plots/ --video run.mp4 --rerun run.rrd
-    python -m eval --policy baseline --episodes 1 --gif media/   # the README's animations
+    python -m eval --policy baseline --episodes 1 --gif docs/media/   # the docs' animations
+    python -m eval --episodes 100                    # docs/results.md (every training seed)
     python -m eval bench                             # steps/s benchmark
 
 Episode i uses seed ``seed + i`` and the command at fraction i/(N-1) of the env's
@@ -11,8 +12,17 @@ command range, so every policy sees the same starting states and commands.
 
 A default run (no ``--env``, no ``--policy``) writes ``results/``: the table as
 ``summary.md``, one JSON per (env, policy) and the plots; in a source checkout, a default
-run of ``--episodes 100`` (``README_EPISODES``) also rewrites the results table of README.md
-(between ``TABLE_BEGIN`` and ``TABLE_END``).
+run of ``--episodes 100`` (``RESULTS_EPISODES``) also rewrites the results table of
+``docs/results.md`` (between ``TABLE_BEGIN`` and ``TABLE_END``).
+
+A policy shipped with several training seeds is one row: its median seed, the middle one
+by ``hopper_envs.protocol.rank_key``, with the spread over the seeds. Every seed plays the
+episodes, except in the quick default run (no ``--env``, ``--policy`` or ``--episodes``,
+no ``--all-seeds``): there each such policy plays only the seed that is the median on
+those very episodes, as ``MEDIAN_SEEDS`` records from the last ``--all-seeds`` run of
+them, so its row's figures are those of the full run, to the last digit, and the spread
+over seeds is left to ``--all-seeds``. A policy whose seeds the record does not name plays
+every seed.
 
 ``--json FILE`` writes a list with one record per (env, policy) evaluated; ``--video``,
 ``--rerun`` and ``--gif`` record the first episode of each (env, policy), one file each.
@@ -38,30 +48,38 @@ from hopper_envs.train import policies as policy_lib
 
 DEFAULT_SEED = first_seed("test")  # hopper_envs/protocol.py: the reported figures' seeds
 RESULTS = Path("results")
-#: the README's results table is of this many test episodes per policy: a default run with
+#: the results page's table is of this many test episodes per policy: a default run with
 #: ``--episodes 100`` (and the default seed) rewrites it; a faster default run (20) writes
 #: ``results/`` only
-README_EPISODES = 100
-#: the README of a source checkout, whose results table a default run rewrites
-README = Path(__file__).resolve().parents[2] / "README.md"
+RESULTS_EPISODES = 100
+#: the results page of a source checkout (docs/results.md), whose table that run rewrites
+RESULTS_PAGE = Path(__file__).resolve().parents[2] / "docs" / "results.md"
+#: the median seed of each policy shipped with several training seeds, on the default run's
+#: episodes (written by ``python -m eval --all-seeds`` in a source checkout; read by the
+#: quick default run, which then plays that seed alone)
+MEDIAN_SEEDS = Path(__file__).resolve().parent / "policies" / "median_seeds.json"
 #: the lines around that table
 TABLE_BEGIN = "<!-- results table: written by `python -m eval`, do not edit -->"
 TABLE_END = "<!-- end of results table -->"
 
 
 def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None = None,
-             rerun: Path | None = None, progress: bool = True, gif: Path | None = None):
+             rerun: Path | None = None, progress: bool = True, gif: Path | None = None,
+             median_seed: str | None = None):
     """Run ``episodes`` seeded episodes of ``policy``; return (episodes, summary, env).
 
     ``video`` (MP4), ``rerun`` (.rrd) and ``gif`` are files that record the first episode.
     Without them, where ``hopper_envs.rollout.batched(env_id, policy)``, the episodes run
     in batches of ``BATCH_EPISODES`` (``hopper_envs.rollout.run_seeded``, with batched
-    policy inference): the same episodes as one by one, to the last bit.
+    policy inference): the same episodes as one by one, to the last bit. For a policy
+    shipped with several training seeds, ``median_seed`` (a ``seed_<k>`` name known to be
+    the median on these episodes) plays that seed alone (see ``evaluate_seeds``).
     """
     from hopper_envs.eval import record
 
     if isinstance(policy, policy_lib.SeedGroup):
-        return evaluate_seeds(env_id, policy, episodes, seed, video, rerun, progress, gif)
+        return evaluate_seeds(env_id, policy, episodes, seed, video, rerun, progress, gif,
+                              median_seed)
     env = policy.make_env(render_mode="rgb_array" if video else None)
     grid = command_grid(env, episodes)
     if not (video or rerun or gif):
@@ -95,15 +113,25 @@ def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None =
 
 
 def evaluate_seeds(env_id: str, group, episodes: int, seed: int, video=None, rerun=None,
-                   progress: bool = True, gif=None):
+                   progress: bool = True, gif=None, median_seed: str | None = None):
     """``evaluate`` for a policy trained with several seeds (``train.policies.SeedGroup``):
     every seed's model plays the same episodes; the result is the median seed's (the
     middle one by ``hopper_envs.protocol.rank_key``: success rate, falls, headline metric),
     whose summary also holds ``training_seeds`` and, per seed, its success rate, falls and
     headline metric (``seeds``: the spread over training seeds). Recordings are of the
-    median seed."""
+    median seed.
+
+    With ``median_seed`` (the ``seed_<k>`` folder name that is the median on these
+    episodes, from ``MEDIAN_SEEDS``) only that seed plays: its episodes and summary are the
+    ones the full evaluation picks, and the summary has no ``seeds``."""
     spec = TASKS[env_id]
     key = spec.headline[0]
+    if median_seed is not None:
+        member = next(m for m in group.members if m.loaded.run_dir.name == median_seed)
+        results, summary, env = evaluate(env_id, member, episodes, seed, video, rerun,
+                                         progress, gif)
+        return results, {**summary, "median_seed": median_seed,
+                         "training_seeds": len(group.members)}, env
     scored = []
     for member in group.members:
         results, summary, env = evaluate(env_id, member, episodes, seed, progress=progress)
@@ -141,7 +169,7 @@ def format_table(rows: list[tuple[str, str, dict]]) -> str:
         metrics = ", ".join(
             f"{k} {_ci(s[k], s.get(k + '_ci95'))}" if k != "falls" else f"falls {s[k]:.0f}"
             for k in TASKS[env_id].table_metrics)
-        if "seeds" in s:
+        if "median_seed" in s:
             metrics += "; " + _seed_spread(env_id, s)
         lines.append(f"| {TASKS[env_id].name} | {name} | "
                      f"{_ci(s['return_mean'], s.get('return_ci95'), 1)} | "
@@ -150,8 +178,13 @@ def format_table(rows: list[tuple[str, str, dict]]) -> str:
 
 
 def _seed_spread(env_id: str, summary: dict) -> str:
-    """``median of 3 training seeds (seed_1); over seeds: success 0.90-1.00, ...``"""
+    """``median of 3 training seeds (seed_1); over seeds: success 0.90-1.00, ...``, or,
+    where only the median seed played, ``median of 3 training seeds (seed_1; the spread:
+    --all-seeds)``"""
     key = TASKS[env_id].headline[0]
+    if "seeds" not in summary:
+        return (f"median of {summary['training_seeds']} training seeds "
+                f"({summary['median_seed']}; the spread: --all-seeds)")
     seeds = summary["seeds"].values()
 
     def span(k, digits):
@@ -224,6 +257,10 @@ def main(argv=None) -> int:
                    help="folder for a small animated GIF of each env's first episode")
     p.add_argument("--out", type=Path, default=RESULTS,
                    help="folder for the default run's table, JSON and plots")
+    p.add_argument("--all-seeds", action="store_true",
+                   help="play every training seed of a policy shipped with several, for the "
+                        "spread over seeds (the quick default run plays the median seed "
+                        "alone; any run with --env, --policy or --episodes plays them all)")
     p.add_argument("--no-progress", dest="progress", action="store_false")
     args = p.parse_args(argv)
     if args.episodes is not None and args.episodes < 1:
@@ -252,11 +289,20 @@ def main(argv=None) -> int:
         p.error(str(exc))
 
     counts = {env_id: args.episodes or TASKS[env_id].eval_episodes for env_id in env_ids}
+    # the quick default run: each policy of several training seeds plays its median seed
+    quick = default_run and args.episodes is None and not args.all_seeds
+    medians = {env_id: median_seeds(env_id, counts[env_id], args.split, args.seed)
+               if quick else {} for env_id in env_ids}
+    total = sum(len(policies) for policies in plan.values())
+    overall = _overall_progress(total, args.progress)
+    done = 0
     rows, records = [], []
     for env_id, policies in plan.items():
         results, env = {}, None
         for policy in policies:
             t0 = time.time()
+            done += 1
+            overall.set_description(f"{TASKS[env_id].name} {policy.name}")
             several = (len(env_ids) > 1, len(policies) > 1)
             # --gif is a folder: <Env>.gif there, suffixed by the policy as the others are
             gif = None if args.gif is None else args.gif / f"{TASKS[env_id].name}.gif"
@@ -264,12 +310,15 @@ def main(argv=None) -> int:
                 env_id, policy, counts[env_id], args.seed,
                 recording_path(args.video, env_id, policy.name, *several),
                 recording_path(args.rerun, env_id, policy.name, *several), args.progress,
-                recording_path(gif, env_id, policy.name, False, several[1]))
+                recording_path(gif, env_id, policy.name, False, several[1]),
+                medians[env_id].get(policy.name) if isinstance(policy, policy_lib.SeedGroup)
+                else None)
             results[policy.name] = episodes
             rows.append((env_id, policy.name, summary))
             records.append(_record(env_id, policy.name, episodes, summary))
-            print(f"{env_id} {policy.name}: {json.dumps(_round(summary))} "
-                  f"({time.time() - t0:.0f} s)", file=sys.stderr)
+            overall.update()
+            overall.write(f"[{done}/{total}] {env_id} {policy.name}: "
+                          f"{json.dumps(_round(summary))} ({time.time() - t0:.0f} s)")
             if args.json:  # rewritten after each policy: a long run keeps what it has done
                 _write_json(args.json, records)
             if default_run:
@@ -291,6 +340,7 @@ def main(argv=None) -> int:
                 print(f"wrote {path}", file=sys.stderr)
         if env is not None:
             env.close()
+    overall.close()
 
     table = format_table(rows)
     print(table)
@@ -302,10 +352,89 @@ def main(argv=None) -> int:
                   "Produced by `python -m eval`.\n\n")
         (args.out / "summary.md").write_text(header + table + "\n")
         print(f"wrote {args.out / 'summary.md'}", file=sys.stderr)
-        if args.out == RESULTS and README.is_file() and args.episodes == README_EPISODES \
-                and args.seed == first_seed("test") and write_readme_table(README, table):
-            print(f"wrote the results table of {README}", file=sys.stderr)
+        checkout = args.out == RESULTS and RESULTS_PAGE.is_file()
+        if checkout and args.episodes == RESULTS_EPISODES \
+                and args.seed == first_seed("test") and write_results_table(RESULTS_PAGE, table):
+            print(f"wrote the results table of {RESULTS_PAGE}", file=sys.stderr)
+        if checkout and args.all_seeds and args.episodes is None:
+            write_median_seeds(MEDIAN_SEEDS, rows, counts, args.split, args.seed)
+            print(f"wrote {MEDIAN_SEEDS}", file=sys.stderr)
     return 0
+
+
+def median_seeds(env_id: str, episodes: int, split: str, seed: int,
+                 path: Path | None = None) -> dict[str, str]:
+    """Policy name -> the ``seed_<k>`` that is its median seed on ``episodes`` episodes of
+    ``split`` from ``seed``, as ``path`` (default ``MEDIAN_SEEDS``) records it: only for
+    policies whose recorded training seeds are the ones shipped now (a reshipped policy
+    plays every seed until the record is rewritten)."""
+    path = MEDIAN_SEEDS if path is None else path
+    if not path.is_file():
+        return {}
+    record = json.loads(path.read_text())
+    if (record.get("split"), record.get("seed")) != (split, seed):
+        return {}
+    shipped = {run.name: [f.name for f in policy_lib.seed_folders(run)]
+               for run in policy_lib.shipped_runs(env_id)}
+    return {name: entry["median_seed"]
+            for name, entry in record.get("policies", {}).get(env_id, {}).items()
+            if entry.get("episodes") == episodes and entry.get("seeds") == shipped.get(name)
+            and entry["median_seed"] in entry["seeds"]}
+
+
+def write_median_seeds(path: Path, rows: list[tuple[str, str, dict]], counts: dict[str, int],
+                       split: str, seed: int) -> None:
+    """Record the median seed of every row of several training seeds (``median_seeds``
+    reads it back)."""
+    policies: dict[str, dict] = {}
+    for env_id, name, summary in rows:
+        if "seeds" in summary:
+            policies.setdefault(env_id, {})[name] = {
+                "episodes": counts[env_id], "median_seed": summary["median_seed"],
+                "seeds": sorted(summary["seeds"], key=lambda n: int(n.split("_")[-1]))}
+    _write_json(path, {"about": "the median training seed of each shipped policy on the "
+                                "episodes of a default `python -m eval` (written by "
+                                "`python -m eval --all-seeds`)",
+                       "split": split, "seed": seed, "policies": policies})
+
+
+class _Overall:
+    """The default run's overall progress: a bar over (env, policy) on a terminal; else
+    one line per (env, policy) done, ``[k/N] ...``."""
+
+    def __init__(self, total: int, bar: bool):
+        self.bar = None
+        if bar:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                pass
+            else:
+                self.bar = tqdm(total=total, unit="policy", file=sys.stderr,
+                                bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} "
+                                           "[{elapsed}<{remaining}]")
+
+    def set_description(self, text: str) -> None:
+        if self.bar is not None:
+            self.bar.set_description(text)
+
+    def update(self) -> None:
+        if self.bar is not None:
+            self.bar.update()
+
+    def write(self, line: str) -> None:
+        if self.bar is not None:
+            self.bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _overall_progress(total: int, enabled: bool) -> _Overall:
+    return _Overall(total, enabled and sys.stderr.isatty())
 
 
 def _episode_counts(counts: dict[str, int]) -> str:
@@ -328,17 +457,18 @@ def _print_headline(env_id: str, rows: list[tuple[str, str, dict]]) -> None:
               file=sys.stderr)
 
 
-def write_readme_table(readme: Path, table: str) -> bool:
-    """Replace the table between ``TABLE_BEGIN`` and ``TABLE_END`` in ``readme`` by
-    ``table``; False (and nothing written) when the file has no such lines."""
-    text = readme.read_text()
+def write_results_table(page: Path, table: str) -> bool:
+    """Replace the table between ``TABLE_BEGIN`` and ``TABLE_END`` in ``page`` (the results
+    page, ``RESULTS_PAGE``) by ``table``; False (and nothing written) when the file has no
+    such lines."""
+    text = page.read_text()
     begin, end = text.find(TABLE_BEGIN), text.find(TABLE_END)
     if begin < 0 or end < begin:
         return False
     head = text[:begin + len(TABLE_BEGIN)]
     new = f"{head}\n{table}\n{text[end:]}"
     if new != text:
-        _write_text(readme, new)
+        _write_text(page, new)
     return True
 
 
