@@ -93,7 +93,7 @@ def batched(env_id: str, policy) -> bool:
     native vector env. The other analytic policies run one episode at a time: a looped
     vector env copies every simulation back to its single env at each step, for no gain.
     Short episodes (TailReorient3D's 50 steps) batch too: a batch builds one baseline,
-    where one-by-one episodes build one each (README, "Vector environments")."""
+    where one-by-one episodes build one each (docs/guides/vector-envs.md)."""
     spec = task(env_id)
     return getattr(policy, "batched", False) and spec.vector_entry_point is not None
 

@@ -56,7 +56,7 @@ class TaskSpec:
             judged by, and which way is better.
         plots: ``"module:function"`` writing the task's PNG plots, or None.
         gif: keyword arguments of ``eval.record.GifShot``: the window and camera of the
-            task's README animation (None: the first 3 s through the env's camera).
+            task's animation in docs/media/ (None: the first 3 s through the env's camera).
         unshipped: why the task has no shipped learned policy (None: it has some).
         eval_episodes: the number of episodes of a default ``python -m eval``.
         vector_entry_point: ``"module:Class"`` of the native vector env

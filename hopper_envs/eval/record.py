@@ -1,5 +1,5 @@
 """Recordings: MP4 video (rgb_array, headless with MUJOCO_GL=egl), small GIF animations
-(the README's) and rerun ``.rrd`` files."""
+(the docs' animations) and rerun ``.rrd`` files."""
 
 from __future__ import annotations
 

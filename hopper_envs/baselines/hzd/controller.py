@@ -1,5 +1,5 @@
 """HZD baseline for ``BipedWalkHZD-v0``: input-output linearisation of the virtual
-constraints (HZD seed, sec. 4) with PD on ``y`` and ``y_dot``.
+constraints (the HZD source document, section 4) with PD on ``y`` and ``y_dot``.
 
 With ``q_ddot = D^-1 (B u - H)`` (the analytic pinned model, ``baselines.hzd.model``) and
 ``y = H0 q - h_d(theta)``,
@@ -31,7 +31,7 @@ from hopper_envs.physics.rabbit import swap_legs
 @dataclass(frozen=True)
 class HZDGains:
     """Frozen gains: ``y_ddot = -kp y - kd y_dot`` (a critically damped pair at
-    ``sqrt(kp)`` = 10 rad/s, time constant 0.1 s: the seed's epsilon = 0.1)."""
+    ``sqrt(kp)`` = 10 rad/s, time constant 0.1 s: the source document's epsilon = 0.1)."""
 
     kp: float = 100.0  # 1/s^2
     kd: float = 20.0  # 1/s

@@ -2,7 +2,7 @@
 
     python -m baselines.hzd.derive          # regenerate baselines/hzd/_generated.py
 
-The HZD seed's D, C, G, K, V listings are garbled by OCR, so the model is derived
+The HZD source document's D, C, G, K, V listings are garbled by OCR, so the model is derived
 here from the kinematics alone, by Lagrange's equations, and pinned to MuJoCo by
 ``tests/test_biped.py``.
 

@@ -1,4 +1,4 @@
-"""Virtual constraints, zero dynamics and stored gaits (HZD seed, sec. 4-5).
+"""Virtual constraints, zero dynamics and stored gaits (the HZD source document, sections 4-5).
 
 Outputs ``y = h(q) = H0 q - h_d(theta)``: ``H0 q`` the four actuated joints (hip_s, knee_s,
 hip_w, knee_w), ``h_d`` Bezier polynomials of order ``M`` in the normalised phase
@@ -9,7 +9,7 @@ hip_w, knee_w), ``h_d`` Bezier polynomials of order ``M`` in the normalised phas
 femur and tibia lengths), which grows monotonically through a forward step: from
 ``theta+`` just after an impact to ``theta-`` at the next one.
 
-Zero dynamics (the seed's ``xi_1_dot = kappa_1(xi_1) xi_2``, ``xi_2_dot = kappa_2(xi_1)``):
+Zero dynamics (the source document's ``xi_1_dot = kappa_1(xi_1) xi_2``, ``xi_2_dot = kappa_2(xi_1)``):
 ``xi_1 = theta`` and ``xi_2 = sigma``, the angular momentum about the stance foot. On the
 surface ``y = 0`` the configuration is ``q_d(theta) = [H0; c]^-1 [h_d(s); theta]``, so
 ``sigma = I(theta) theta_dot`` with ``I = D(q_d)[phi] . dq_d/dtheta`` and

@@ -1,4 +1,4 @@
-"""The RABBIT swing-phase model, impact map and leg relabelling (HZD seed, sec. 2-3).
+"""The RABBIT swing-phase model, impact map and leg relabelling (the HZD source document, sections 2-3).
 
 The functions of ``_generated.py`` are derived symbolically by ``baselines.hzd.derive``;
 this module binds them to the nominal parameters and adds the hybrid pieces:
@@ -6,7 +6,7 @@ this module binds them to the nominal parameters and adds the hybrid pieces:
 * swing phase: ``D(q) q_ddot + H(q, q_dot) = B u``, ``q = (phi, hip_s, knee_s, hip_w,
   knee_w)``, the stance foot pinned at the origin, ``u`` = (hip_s, knee_s, hip_w, knee_w)
   torques;
-* impact (the seed's rigid impact): the extended model ``D_e`` with the swing foot's
+* impact (the source document's rigid impact): the extended model ``D_e`` with the swing foot's
   Jacobian ``E`` gives the post-impact rates and the impulse,
   ``[D_e, -E^T; E, 0] [q_e_dot+; F] = [D_e q_e_dot-; 0]``;
 * relabelling ``R``: the swing leg becomes the stance leg (swap the two legs' joints).

@@ -89,28 +89,28 @@ hopper_envs/TailReorient3D-v0:
 residual:
   # 64 native envs x 64 steps (the block's 4096 per update) in minibatches of 1024: a
   # quarter of the block's gradient steps per sample, so 2M steps take as many gradient
-  # steps as the block's 500k ("Many envs" in the README's "Vector environments").
+  # steps as the block's 500k (docs/reports/2026-12-21-vector-env-notes.md).
   hopper_envs/VerticalHop-v0:
     {scale: 0.3, n_envs: 64, n_steps: 64, batch_size: 1024, n_timesteps: 2000000}
   # 50 Hz (each action held for 10 env steps: 1M env steps), a zero residual and a critic
-  # warm-up: "Residual RL on ForwardHop: what was tried" in the README.
+  # warm-up: docs/reports/2026-12-18-residual-forwardhop.md.
   hopper_envs/ForwardHop-v0:
     {scale: 0.2, action_repeat: 10, n_timesteps: 100000, gamma: 0.98, n_steps: 512,
      residual_zero_init: true, residual_warmup_steps: 10000}
-  # 64 native envs x 256 steps (the block's 16384 per update): "Many envs" in the README's
-  # "Vector environments".
+  # 64 native envs x 256 steps (the block's 16384 per update):
+  # docs/reports/2026-12-21-vector-env-notes.md.
   # A fall costs 50 (fall_penalty, the env's reward_fall): the default rewards pay only the
   # alive bonus after the flip's success, and residuals trained without it fell in the hops
-  # after a flip more often than the baseline (README: "A fall penalty for the hops after the
-  # flip").
+  # after a flip more often than the baseline (docs/reports/2026-12-18-residual-forwardhop.md, "A fall
+  # penalty for the hops after the flip").
   hopper_envs/FrontFlip-v0: {scale: 0.1, n_envs: 64, n_steps: 256,
                              env_kwargs: {fall_penalty: 50.0}}
   hopper_envs/BipedWalkHZD-v0: {scale: 0.2}
   # 64 native envs x 64 steps in minibatches of 1024, a 4 s horizon (0.999 at 250 Hz) with
   # GAE lambda 0.99, 2M steps with a learning rate decaying linearly from 1e-4 to 0 over
   # them, a zero residual and a critic warm-up, and the default block's exploration noise
-  # (a starting std of 0.37, not the env block's 0.22): "Residual RL on the perturbed
-  # biped: what was tried" in the README.
+  # (a starting std of 0.37, not the env block's 0.22): docs/reports/
+  # 2026-12-21-residual-perturbed-biped.md.
   hopper_envs/BipedWalkHZDPerturbed-v0:
     {scale: 0.2, n_envs: 64, n_steps: 64, batch_size: 1024, n_timesteps: 2000000,
      gamma: 0.999, gae_lambda: 0.99, learning_rate: lin_0.0001, residual_zero_init: true,
