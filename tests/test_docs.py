@@ -60,6 +60,23 @@ def test_readme_is_a_short_front_door():
     assert n <= README_MAX_LINES, f"README.md has {n} lines, at most {README_MAX_LINES}"
 
 
+def test_readme_links_are_absolute_and_name_files_that_exist():
+    """The README is the package's long description, which PyPI renders away from the
+    repository: every link and image is absolute, and each one into this repository names
+    a file it has."""
+    repo = "https://github.com/hopper-envs/hopper_envs/blob/main/"
+    raw = "https://raw.githubusercontent.com/hopper-envs/hopper_envs/main/"
+    text = README.read_text()
+    targets = re.findall(r"\]\(([^)\s]+)\)", text) + re.findall(r'src="([^"]+)"', text)
+    assert targets
+    for target in targets:
+        assert target.startswith("https://"), f"README.md: relative link {target!r}"
+        for prefix in (repo, raw):
+            if target.startswith(prefix):
+                path = target[len(prefix):].split("#")[0]
+                assert (ROOT / path).exists(), f"README.md: {target} names no file here"
+
+
 def test_readme_keeps_the_lines_ci_runs():
     """``.ci/run`` reads the Quick start's second bash line and the rllib pytest line."""
     text = README.read_text()
