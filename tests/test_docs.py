@@ -345,3 +345,35 @@ def test_the_quoted_results_are_the_tables():
     assert all(quoted.values())
     for where, numbers in quoted.items():
         assert numbers <= table, (where, sorted(numbers - table))
+
+
+def _resolve(name: str) -> bool:
+    """Whether ``a.b.c`` is a module, or an attribute of the longest module prefix."""
+    parts = name.split(".")
+    for i in range(len(parts), 0, -1):
+        module = ".".join(parts[:i])
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):
+            found = False
+        if found:
+            obj = importlib.import_module(module)
+            for attr in parts[i:]:
+                if not hasattr(obj, attr):
+                    return False
+                obj = getattr(obj, attr)
+            return True
+    return False
+
+
+def test_the_code_names_in_the_current_pages_exist():
+    """Every ``hopper_envs.x.y`` a current page names (not a dated report, whose names
+    are those of its date) is a module or an attribute of one, so that a rename shows."""
+    current = [p for p in PAGES if "reports" not in p.parts]
+    missing = set()
+    for path in current:
+        for span in _inline_spans(path.read_text()):
+            for name in re.findall(r"\bhopper_envs(?:\.[A-Za-z_]\w*)+", span):
+                if not _resolve(name.rstrip(".")):
+                    missing.add((_rel(path), name))
+    assert not missing, sorted(missing)
