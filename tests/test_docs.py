@@ -377,3 +377,18 @@ def test_the_code_names_in_the_current_pages_exist():
                 if not _resolve(name.rstrip(".")):
                     missing.add((_rel(path), name))
     assert not missing, sorted(missing)
+
+
+def test_the_files_the_current_pages_name_exist():
+    """Every repository path a current page gives (``hopper_envs/envs/vector.py``,
+    ``tests/test_vector.py``) is there; one with a placeholder (``<Env>``) is skipped."""
+    current = [p for p in PAGES if "reports" not in p.parts]
+    missing = set()
+    for path in current:
+        for span in _inline_spans(path.read_text()):
+            for name in re.findall(r"(?<![\w/.])((?:hopper_envs|tests|assets|docs|baselines|"
+                                   r"train|eval)/[\w./<>-]*[\w>])", span):
+                env_id = re.fullmatch(r"hopper_envs/\w+-v\d+", name)
+                if "<" not in name and not env_id and not (ROOT / name).exists():
+                    missing.add((_rel(path), name))
+    assert not missing, sorted(missing)
