@@ -77,3 +77,15 @@ def test_the_shipped_seeds_of_a_policy_are_one_recipe():
     summary = summarize([load_curve(f) for f in folders])
     assert summary["variant"] == "ppo_residual" and len(summary["runs"]) == len(folders) >= 3
     assert summary["env_steps"] and "success" in summary and "wall_s" in summary
+
+
+def test_metric_draws_another_task_metric_and_names_one_not_logged(tmp_path, capsys):
+    _run(tmp_path / "FH__0", [0.5, 0.3, 0.1], [0.0, 0.5, 1.0])
+    out = tmp_path / "c.json"
+    assert main([str(tmp_path / "FH__0"), "--metric", "success", "--json", str(out)]) == 0
+    summary, = json.loads(out.read_text())
+    assert summary["headline_metric"] == "success"
+    assert summary["headline"]["median"] == summary["success"]["median"] == [0.0, 0.5, 1.0]
+    with pytest.raises(SystemExit):
+        main([str(tmp_path / "FH__0"), "--metric", "apex_error_m", "--json", str(out)])
+    assert "--metric 'apex_error_m'" in capsys.readouterr().err

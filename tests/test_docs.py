@@ -237,11 +237,9 @@ FRAGMENT = re.compile(r"the following arguments are required|expected one argume
 
 
 def _parse_command():
-    cli = pytest.importorskip("hopper_envs.cli")
-    if not hasattr(cli, "parse_command"):
-        pytest.skip("hopper_envs.cli.parse_command is not in this branch yet (the lead "
-                    "adds it on merge; remove this skip then)")
-    return cli.parse_command
+    from hopper_envs.cli import parse_command
+
+    return parse_command
 
 
 _OPTIONS: dict[tuple[str, ...], set[str]] = {}
@@ -288,7 +286,8 @@ def test_command_parses_with_exact_flags(path, command, inline):
             pytest.fail(f"{_rel(path)}: `{command}` does not parse (exit {exit_.code}): "
                         f"{message[0]}")
     head = tuple(argv[:2]) if argv[:2] in (["eval", "bench"], ["eval", "select"],
-                                           ["eval", "curves"]) else (argv[0],)
+                                           ["eval", "curves"], ["eval", "benchmark"]) \
+        else (argv[0],)
     known = _option_strings(parse, head)
     flags = {w.split("=")[0] for w in argv if w.startswith("--")}
     assert flags <= known, (f"{_rel(path)}: `{command}`: not exact option strings "
@@ -323,7 +322,7 @@ def test_generated_pages_are_fresh():
 
 
 def _results_table() -> str:
-    from hopper_envs.eval.evaluate import RESULTS_PAGE, TABLE_BEGIN, TABLE_END
+    from hopper_envs.eval.results import RESULTS_PAGE, TABLE_BEGIN, TABLE_END
 
     text = RESULTS_PAGE.read_text()
     return text[text.index(TABLE_BEGIN):text.index(TABLE_END)]

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from hopper_envs.eval import evaluate
+from hopper_envs.eval import evaluate, results
 from hopper_envs.tasks import TASKS
 from hopper_envs.train import policies as policy_lib
 
@@ -16,12 +16,12 @@ ENV = "hopper_envs/TailReorient3D-v0"  # 50-step episodes: the cheapest shipped 
 def test_the_record_names_a_median_seed_of_every_shipped_seed_group():
     """A policy (re)shipped without its median in the record would play every seed in the
     quick run (correct, but slow): rerun ``python -m eval --all-seeds`` to record it."""
-    record = json.loads(evaluate.MEDIAN_SEEDS.read_text())
+    record = json.loads(results.MEDIAN_SEEDS.read_text())
     assert (record["split"], record["seed"]) == ("test", evaluate.DEFAULT_SEED)
     for env_id, spec in TASKS.items():
         groups = [run for run in policy_lib.shipped_runs(env_id)
                   if policy_lib.is_seed_group(run)]
-        medians = evaluate.median_seeds(env_id, spec.eval_episodes, "test",
+        medians = results.median_seeds(env_id, spec.eval_episodes, "test",
                                         evaluate.DEFAULT_SEED)
         assert sorted(medians) == sorted(run.name for run in groups), env_id
 
@@ -29,8 +29,8 @@ def test_the_record_names_a_median_seed_of_every_shipped_seed_group():
 def test_the_results_page_names_its_own_median_seeds():
     """The 100-episode table (every seed played) names each row's median seed; the quick
     run's record is of its own 20 episodes and may name another (it does for two rows)."""
-    text = evaluate.RESULTS_PAGE.read_text()
-    block = text[text.index(evaluate.TABLE_BEGIN):text.index(evaluate.TABLE_END)]
+    text = results.RESULTS_PAGE.read_text()
+    block = text[text.index(results.TABLE_BEGIN):text.index(results.TABLE_END)]
     rows = [line for line in block.splitlines() if "training seeds" in line]
     assert rows and all("over seeds:" in row for row in rows)
 
@@ -47,8 +47,8 @@ def test_the_median_seed_alone_gives_the_full_runs_row(tmp_path):
     env.close()
     assert [e.record() for e in quick] == [e.record() for e in full]
     assert {k: v for k, v in summary.items() if k != "seeds"} == quick_summary
-    row_full = evaluate.format_table([(ENV, group.name, summary)]).splitlines()[-1]
-    row_quick = evaluate.format_table([(ENV, group.name, quick_summary)]).splitlines()[-1]
+    row_full = results.format_table([(ENV, group.name, summary)]).splitlines()[-1]
+    row_quick = results.format_table([(ENV, group.name, quick_summary)]).splitlines()[-1]
     assert row_full.split("; median of")[0] == row_quick.split("; median of")[0]
     assert row_quick.endswith(f"({summary['median_seed']}; the spread: --all-seeds) |")
 
@@ -62,14 +62,14 @@ def test_a_record_of_other_seeds_or_episodes_is_not_used(tmp_path):
     def write(entry, split="test"):
         path.write_text(json.dumps({"split": split, "seed": 10000,
                                     "policies": {ENV: {group.name: entry}}}))
-        return evaluate.median_seeds(ENV, 20, "test", 10000, path)
+        return results.median_seeds(ENV, 20, "test", 10000, path)
 
     good = {"episodes": 20, "median_seed": seeds[0], "seeds": seeds}
     assert write(good) == {group.name: seeds[0]}
     assert write({**good, "episodes": 100}) == {}
     assert write({**good, "seeds": seeds + ["seed_9"]}) == {}  # reshipped since
     assert write(good, split="validation") == {}
-    assert evaluate.median_seeds(ENV, 20, "test", 10000, tmp_path / "missing.json") == {}
+    assert results.median_seeds(ENV, 20, "test", 10000, tmp_path / "missing.json") == {}
 
 
 @pytest.mark.parametrize("argv, quick", [([], True), (["--all-seeds"], False),

@@ -84,7 +84,8 @@ def test_eval_seeds_belong_to_the_split(tmp_path):
 
 
 def test_eval_table_gives_bootstrap_intervals():
-    from hopper_envs.eval.evaluate import evaluate, format_table
+    from hopper_envs.eval.evaluate import evaluate
+    from hopper_envs.eval.results import format_table
     from hopper_envs.train.policies import BaselinePolicy
 
     episodes, summary, env = evaluate(ENV, BaselinePolicy(ENV), 4, 10_000, progress=False)
@@ -150,7 +151,8 @@ def test_selection_plot_draws_each_run_and_the_baseline(two_runs, tmp_path):
 
 def test_ship_seeds_and_report_the_median_seed(two_runs, tmp_path, monkeypatch):
     from hopper_envs.eval import select
-    from hopper_envs.eval.evaluate import evaluate, format_table
+    from hopper_envs.eval.evaluate import evaluate
+    from hopper_envs.eval.results import format_table
     from hopper_envs.train import policies, ship
 
     monkeypatch.setattr(ship, "SHIPPED", tmp_path)

@@ -137,8 +137,8 @@ def test_spec_references_are_strings_imported_on_first_use():
 
 
 def test_results_page_table_is_the_one_eval_writes(tmp_path):
-    from hopper_envs.eval.evaluate import (RESULTS_PAGE, TABLE_BEGIN, TABLE_END,
-                                           write_results_table)
+    from hopper_envs.eval.results import (RESULTS_PAGE, TABLE_BEGIN, TABLE_END,
+                                          write_results_table)
     from hopper_envs.train.policies import shipped_runs
 
     assert RESULTS_PAGE == ROOT / "docs" / "results.md"

@@ -22,16 +22,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 
 from hopper_envs.eval.learning import group_curves, load_curve, steps_to_reach, summarize
+from hopper_envs.eval.results import RESULTS_RECORD, with_interval
 from hopper_envs.tasks import TASKS
 from hopper_envs.train.policies import run_folders, shipped_runs
 
 ROOT = Path(__file__).resolve().parents[2]
 PAGE = ROOT / "docs" / "learning.md"
-RESULTS = ROOT / "docs" / "data" / "results.json"
 
 HEADER = """# Learning benchmark
 
@@ -62,13 +61,11 @@ def _wall_s(run: Path) -> float | None:
     return sum(float(s["wall_s"]) for s in segments) if segments else None
 
 
-def _ci(summary: dict, key: str, digits: int) -> str:
-    value = summary.get(key)
-    if value is None or (isinstance(value, float) and math.isnan(value)):
+def _figure(summary: dict, key: str, digits: int) -> str:
+    """``mean [low, high]`` of ``key`` in a results summary, or ``-`` where it has none."""
+    if key not in summary:
         return "-"
-    low_high = summary.get(f"{key}_ci95")
-    interval = f" [{low_high[0]:.{digits}f}, {low_high[1]:.{digits}f}]" if low_high else ""
-    return f"{value:.{digits}f}{interval}"
+    return with_interval(summary[key], summary.get(f"{key}_ci95"), digits)
 
 
 def rows(results: list[dict]) -> list[dict]:
@@ -89,8 +86,8 @@ def rows(results: list[dict]) -> list[dict]:
                 "env_id": env_id, "env": spec.name, "algo": meta.get("engine", "sb3") + " " + meta["algo"],
                 "variant": folder.name, "budget": budget, "wall_s": wall,
                 "steps_per_s": None if not wall else budget / wall, "to_80": reached,
-                "success": _ci(summary, "success_rate", 2),
-                "headline": f"{spec.headline[0]} {_ci(summary, spec.headline[0], 4)}"
+                "success": _figure(summary, "success_rate", 2),
+                "headline": f"{spec.headline[0]} {_figure(summary, spec.headline[0], 4)}"
                 if summary else "-",
                 "seeds": f"{len(runs)}" + (f" ({summary['median_seed']})"
                                            if "median_seed" in summary else ""),
@@ -120,7 +117,7 @@ def render(results: list[dict]) -> str:
     return HEADER + "\n" + "\n".join(table) + "\n" + "\n".join(commands).rstrip() + "\n"
 
 
-def read_results(path: Path = RESULTS) -> list[dict]:
+def read_results(path: Path = RESULTS_RECORD) -> list[dict]:
     """The results record (``[{env_id, policy, summary}]``), or [] where there is none."""
     return json.loads(Path(path).read_text()) if Path(path).is_file() else []
 
@@ -129,7 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m eval benchmark``."""
     p = argparse.ArgumentParser(prog="python -m eval benchmark",
                                 description=__doc__.split("\n")[0])
-    p.add_argument("--results", type=Path, default=RESULTS,
+    p.add_argument("--results", type=Path, default=RESULTS_RECORD,
                    help="the results record of python -m eval --episodes 100")
     p.add_argument("--out", type=Path, default=PAGE, help="the Markdown page to write")
     return p

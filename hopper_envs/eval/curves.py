@@ -34,6 +34,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the PNG to write")
     p.add_argument("--json", type=Path, default=None,
                    help="the figures as JSON: per recipe, its seeds' median and spread")
+    p.add_argument("--metric", default=None,
+                   help="the task metric drawn beside the success rate (default: the "
+                        "task's headline figure, or the falls where that is the success "
+                        "rate)")
     return p
 
 
@@ -58,7 +62,10 @@ def main(argv=None) -> int:
         curves = [load_curve(run) for run in run_folders(args.runs)]
     except (ValueError, FileNotFoundError) as error:
         p.error(str(error))
-    summaries = [summarize(group) for group in group_curves(curves).values()]
+    summaries = [summarize(group, args.metric) for group in group_curves(curves).values()]
+    for s in summaries:
+        if "headline" not in s and args.metric:
+            p.error(f"--metric {args.metric!r}: not logged by every run of {s['variant']}")
     for s in summaries:
         target, reached = reach_target(s), steps_to_reach(s)
         print(f"{s['env_id']} {s['variant']}: {len(s['runs'])} seeds, "

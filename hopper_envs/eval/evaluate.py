@@ -39,28 +39,19 @@ from pathlib import Path
 
 
 import hopper_envs
-from hopper_envs.eval.learning import group_curves, load_curve, plot_curves, summarize
+from hopper_envs.eval import learning
 from hopper_envs.protocol import SPLITS, check_seeds, first_seed, rank_key
 from hopper_envs.rollout import (BATCH_EPISODES, command_grid, run_episode, run_seeded,
                                  summarize)
 from hopper_envs.tasks import TASKS
+from hopper_envs.eval.results import (MEDIAN_SEEDS, RESULTS_EPISODES, RESULTS_PAGE, RESULTS_RECORD,
+                                      episode_counts, format_table,
+                                      median_seeds, rounded, write_json, write_median_seeds,
+                                      write_results_table)
 from hopper_envs.train import policies as policy_lib
 
 DEFAULT_SEED = first_seed("test")  # hopper_envs/protocol.py: the reported figures' seeds
 RESULTS = Path("results")
-#: the results page's table is of this many test episodes per policy: a default run with
-#: ``--episodes 100`` (and the default seed) rewrites it; a faster default run (20) writes
-#: ``results/`` only
-RESULTS_EPISODES = 100
-#: the results page of a source checkout (docs/results.md), whose table that run rewrites
-RESULTS_PAGE = Path(__file__).resolve().parents[2] / "docs" / "results.md"
-#: the median seed of each policy shipped with several training seeds, on the default run's
-#: episodes (written by ``python -m eval --all-seeds`` in a source checkout; read by the
-#: quick default run, which then plays that seed alone)
-MEDIAN_SEEDS = Path(__file__).resolve().parent / "policies" / "median_seeds.json"
-#: the lines around that table
-TABLE_BEGIN = "<!-- results table: written by `python -m eval`, do not edit -->"
-TABLE_END = "<!-- end of results table -->"
 
 
 def evaluate(env_id: str, policy, episodes: int, seed: int, video: Path | None = None,
@@ -161,63 +152,10 @@ def _progress(iterable, desc: str, enabled: bool):
     return tqdm(iterable, desc=desc, unit="ep", leave=False, file=sys.stderr)
 
 
-def format_table(rows: list[tuple[str, str, dict]]) -> str:
-    """Markdown table: env, policy, return, success, and the env's headline metrics, each a
-    mean over the episodes with its 95 % bootstrap interval, ``mean [low, high]``."""
-    lines = ["| env | policy | return | success rate | metrics |", "|---|---|---|---|---|"]
-    for env_id, name, s in rows:
-        metrics = ", ".join(
-            f"{k} {_ci(s[k], s.get(k + '_ci95'))}" if k != "falls" else f"falls {s[k]:.0f}"
-            for k in TASKS[env_id].table_metrics)
-        if "median_seed" in s:
-            metrics += "; " + _seed_spread(env_id, s)
-        lines.append(f"| {TASKS[env_id].name} | {name} | "
-                     f"{_ci(s['return_mean'], s.get('return_ci95'), 1)} | "
-                     f"{_ci(s['success_rate'], s.get('success_rate_ci95'), 2)} | {metrics} |")
-    return "\n".join(lines)
-
-
-def _seed_spread(env_id: str, summary: dict) -> str:
-    """``median of 3 training seeds (seed_1); over seeds: success 0.90-1.00, ...``, or,
-    where only the median seed played, ``median of 3 training seeds (seed_1; the spread:
-    --all-seeds)``"""
-    key = TASKS[env_id].headline[0]
-    if "seeds" not in summary:
-        return (f"median of {summary['training_seeds']} training seeds "
-                f"({summary['median_seed']}; the spread: --all-seeds)")
-    seeds = summary["seeds"].values()
-
-    def span(k, digits):
-        values = [v[k] for v in seeds]
-        return f"{min(values):.{digits}f}-{max(values):.{digits}f}"
-
-    return (f"median of {summary['training_seeds']} training seeds ({summary['median_seed']}); "
-            f"over seeds: success {span('success_rate', 2)}, falls {span('falls', 0)}, "
-            f"{key} {span(key, 4)}")
-
-
-def _ci(mean: float, ci: tuple[float, float] | None, digits: int = 4) -> str:
-    if ci is None or any(math.isnan(c) for c in ci):
-        return f"{mean:.{digits}f}"
-    return f"{mean:.{digits}f} [{ci[0]:.{digits}f}, {ci[1]:.{digits}f}]"
-
-
 def _record(env_id: str, name: str, episodes, summary) -> dict:
     """The JSON record of one (env, policy): its per-episode records and summary."""
     return {"env_id": env_id, "policy": name, "episodes": [e.record() for e in episodes],
             "summary": summary}
-
-
-def _write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file: a reader never sees half."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
-
-
-def _write_json(path: Path, data) -> None:
-    _write_text(path, json.dumps(data, indent=2, default=float) + "\n")
 
 
 def recording_path(path: Path | None, env_id: str, policy_name: str, several_envs: bool,
@@ -324,11 +262,11 @@ def main(argv=None) -> int:
             records.append(_record(env_id, policy.name, episodes, summary))
             overall.update()
             overall.write(f"[{done}/{total}] {env_id} {policy.name}: "
-                          f"{json.dumps(_round(summary))} ({time.time() - t0:.0f} s)")
+                          f"{json.dumps(rounded(summary))} ({time.time() - t0:.0f} s)")
             if args.json:  # rewritten after each policy: a long run keeps what it has done
-                _write_json(args.json, records)
+                write_json(args.json, records)
             if default_run:
-                _write_json(args.out / TASKS[env_id].name / f"{policy.name}.json",
+                write_json(args.out / TASKS[env_id].name / f"{policy.name}.json",
                             records[-1])
         _print_headline(env_id, rows)
         plot_dir = args.plots or (args.out / TASKS[env_id].name if default_run else None)
@@ -340,9 +278,10 @@ def main(argv=None) -> int:
             for pol in policies:
                 if isinstance(pol, policy_lib.SeedGroup):
                     curves.update(pol.learning_curves)
-            curve = plot_curves([summarize(group) for group in group_curves(
-                [load_curve(path.parent) for path in curves.values()]).values()],
-                plot_dir / "learning_curves.png") if curves else None
+            curve = learning.plot_curves([learning.summarize(group) for group in
+                                          learning.group_curves([learning.load_curve(
+                                              path.parent) for path in curves.values()]).values()],
+                                         plot_dir / "learning_curves.png") if curves else None
             for path in written + ([curve] if curve else []):
                 print(f"wrote {path}", file=sys.stderr)
         if env is not None:
@@ -354,7 +293,7 @@ def main(argv=None) -> int:
     if default_run:
         args.out.mkdir(parents=True, exist_ok=True)
         episodes = max(counts.values())
-        header = (f"Evaluation: {_episode_counts(counts)} per policy, seeds {args.seed}.."
+        header = (f"Evaluation: {episode_counts(counts)} per policy, seeds {args.seed}.."
                   f"{args.seed + episodes - 1}, commands spread over each env's range.\n"
                   "Produced by `python -m eval`.\n\n")
         (args.out / "summary.md").write_text(header + table + "\n")
@@ -363,46 +302,13 @@ def main(argv=None) -> int:
         if checkout and args.episodes == RESULTS_EPISODES \
                 and args.seed == first_seed("test") and write_results_table(RESULTS_PAGE, table):
             print(f"wrote the results table of {RESULTS_PAGE}", file=sys.stderr)
+            write_json(RESULTS_RECORD, [{"env_id": e, "policy": name, "summary": rounded(s)}
+                                         for e, name, s in rows])
+            print(f"wrote {RESULTS_RECORD}", file=sys.stderr)
         if checkout and args.all_seeds and args.episodes is None:
             write_median_seeds(MEDIAN_SEEDS, rows, counts, args.split, args.seed)
             print(f"wrote {MEDIAN_SEEDS}", file=sys.stderr)
     return 0
-
-
-def median_seeds(env_id: str, episodes: int, split: str, seed: int,
-                 path: Path | None = None) -> dict[str, str]:
-    """Policy name -> the ``seed_<k>`` that is its median seed on ``episodes`` episodes of
-    ``split`` from ``seed``, as ``path`` (default ``MEDIAN_SEEDS``) records it: only for
-    policies whose recorded training seeds are the ones shipped now (a reshipped policy
-    plays every seed until the record is rewritten)."""
-    path = MEDIAN_SEEDS if path is None else path
-    if not path.is_file():
-        return {}
-    record = json.loads(path.read_text())
-    if (record.get("split"), record.get("seed")) != (split, seed):
-        return {}
-    shipped = {run.name: [f.name for f in policy_lib.seed_folders(run)]
-               for run in policy_lib.shipped_runs(env_id)}
-    return {name: entry["median_seed"]
-            for name, entry in record.get("policies", {}).get(env_id, {}).items()
-            if entry.get("episodes") == episodes and entry.get("seeds") == shipped.get(name)
-            and entry["median_seed"] in entry["seeds"]}
-
-
-def write_median_seeds(path: Path, rows: list[tuple[str, str, dict]], counts: dict[str, int],
-                       split: str, seed: int) -> None:
-    """Record the median seed of every row of several training seeds (``median_seeds``
-    reads it back)."""
-    policies: dict[str, dict] = {}
-    for env_id, name, summary in rows:
-        if "seeds" in summary:
-            policies.setdefault(env_id, {})[name] = {
-                "episodes": counts[env_id], "median_seed": summary["median_seed"],
-                "seeds": sorted(summary["seeds"], key=lambda n: int(n.split("_")[-1]))}
-    _write_json(path, {"about": "the median training seed of each shipped policy on the "
-                                "episodes of a default `python -m eval` (written by "
-                                "`python -m eval --all-seeds`)",
-                       "split": split, "seed": seed, "policies": policies})
 
 
 class _Overall:
@@ -444,13 +350,6 @@ def _overall_progress(total: int, enabled: bool) -> _Overall:
     return _Overall(total, enabled and sys.stderr.isatty())
 
 
-def _episode_counts(counts: dict[str, int]) -> str:
-    """``20 episodes``, or each env's count where they differ."""
-    if len(set(counts.values())) == 1:
-        return f"{next(iter(counts.values()))} episodes"
-    return ", ".join(f"{TASKS[e].name} {n}" for e, n in counts.items()) + " episodes"
-
-
 def _print_headline(env_id: str, rows: list[tuple[str, str, dict]]) -> None:
     """Name the best policy of ``env_id`` on its headline figure (stderr)."""
     key, direction = TASKS[env_id].headline
@@ -462,21 +361,6 @@ def _print_headline(env_id: str, rows: list[tuple[str, str, dict]]) -> None:
                 best = candidate
         print(f"{env_id}: best {key} ({direction} is better): {best[1]} {best[0]:.4g}",
               file=sys.stderr)
-
-
-def write_results_table(page: Path, table: str) -> bool:
-    """Replace the table between ``TABLE_BEGIN`` and ``TABLE_END`` in ``page`` (the results
-    page, ``RESULTS_PAGE``) by ``table``; False (and nothing written) when the file has no
-    such lines."""
-    text = page.read_text()
-    begin, end = text.find(TABLE_BEGIN), text.find(TABLE_END)
-    if begin < 0 or end < begin:
-        return False
-    head = text[:begin + len(TABLE_BEGIN)]
-    new = f"{head}\n{table}\n{text[end:]}"
-    if new != text:
-        _write_text(page, new)
-    return True
 
 
 def _has(env_id: str, name: str) -> bool:
@@ -497,8 +381,3 @@ def _unique_names(policies: list) -> list:
     return policies
 
 
-def _round(summary: dict) -> dict:
-    def r(v):
-        return round(v, 5) if isinstance(v, float) else \
-            [r(x) for x in v] if isinstance(v, (list, tuple)) else v
-    return {k: r(v) for k, v in summary.items()}

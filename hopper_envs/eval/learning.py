@@ -38,8 +38,7 @@ class RunCurve:
     variant: str  #: the recipe's name: runs of one variant are seeds of one recipe
     env_steps: np.ndarray  #: (k,) env steps of each evaluation
     wall_s: np.ndarray | None  #: (k,) training seconds at each evaluation, where recorded
-    success: np.ndarray | None  #: (k,) success rate of each evaluation, where logged
-    headline: np.ndarray | None  #: (k,) the task's headline metric, where logged
+    metrics: dict[str, np.ndarray]  #: (k,) each task metric every evaluation logged
     baseline: dict | None  #: the baseline's scores on the same episodes
 
 
@@ -94,16 +93,12 @@ def load_curve(run: Path) -> RunCurve:
     env_id = meta.get("env_id", data["env_id"])
     agent_steps = np.asarray(data["timesteps"], dtype=np.int64)
     repeat = int(meta.get("action_repeat", 1))
-    metrics = data["metrics"]
-
-    def column(key: str) -> np.ndarray | None:
-        if not metrics or any(key not in m for m in metrics):
-            return None
-        return np.array([m[key] for m in metrics], dtype=float)
-
+    logged = data["metrics"]
+    keys = set.intersection(*(set(m) for m in logged)) if logged else set()
+    metrics = {k: np.array([m[k] for m in logged], dtype=float) for k in sorted(keys)}
     return RunCurve(run, env_id, variant_of(run), agent_steps * repeat,
-                    wall_clock(agent_steps, meta.get("training_time") or []),
-                    column("success"), column(headline_key(env_id)), data.get("baseline"))
+                    wall_clock(agent_steps, meta.get("training_time") or []), metrics,
+                    data.get("baseline"))
 
 
 def group_curves(curves: list[RunCurve]) -> dict[tuple[str, str], list[RunCurve]]:
@@ -120,21 +115,22 @@ def _spread(rows: list[np.ndarray]) -> dict[str, list[float]]:
             "low": stacked.min(axis=0).tolist(), "high": stacked.max(axis=0).tolist()}
 
 
-def summarize(curves: list[RunCurve]) -> dict:
+def summarize(curves: list[RunCurve], metric: str | None = None) -> dict:
     """One recipe's seeds on the env steps that all of them evaluated: the median, lowest
-    and highest success rate (``success``) and headline metric (``headline``, named by
-    ``headline_metric``) over the seeds at each, the median wall-clock seconds
-    (``wall_s``, where every seed recorded its time), and the baseline."""
+    and highest success rate (``success``) and task metric (``headline``: ``metric``, by
+    default ``headline_key``'s, named by ``headline_metric``) over the seeds at each, the
+    median wall-clock seconds (``wall_s``, where every seed recorded its time), and the
+    baseline."""
     steps = sorted(set.intersection(*(set(c.env_steps.tolist()) for c in curves)))
     first = curves[0]
+    metric = metric or headline_key(first.env_id)
     out = {"env_id": first.env_id, "variant": first.variant,
            "runs": [str(c.run) for c in curves], "env_steps": steps,
-           "headline_metric": headline_key(first.env_id), "baseline": first.baseline}
+           "headline_metric": metric, "baseline": first.baseline}
     at = [np.searchsorted(c.env_steps, steps) for c in curves]
-    for name in ("success", "headline"):
-        columns = [getattr(c, name) for c in curves]
-        if steps and all(col is not None for col in columns):
-            out[name] = _spread([col[i] for col, i in zip(columns, at)])
+    for name, key in (("success", "success"), ("headline", metric)):
+        if steps and all(key in c.metrics for c in curves):
+            out[name] = _spread([c.metrics[key][i] for c, i in zip(curves, at)])
     if steps and all(c.wall_s is not None for c in curves):
         out["wall_s"] = np.median(np.vstack([c.wall_s[i] for c, i in zip(curves, at)]),
                                   axis=0).tolist()
@@ -161,7 +157,8 @@ def steps_to_reach(summary: dict, success: float = 0.8) -> int | None:
             summary["headline_metric"] in summary["baseline"]:
         values = summary["headline"]["median"]
         target = summary["baseline"][summary["headline_metric"]]
-        better = _better(summary["env_id"])
+        better = _better(summary["env_id"]) \
+            if summary["headline_metric"] == headline_key(summary["env_id"]) else "lower"
     else:
         return None
     for step, value in zip(summary["env_steps"], values):
@@ -196,7 +193,7 @@ def plot_curves(summaries: list[dict], out_path: Path) -> Path:
                                       color=line.get_color(), alpha=0.2)
         baseline = next((s["baseline"] for s in summaries
                          if s["env_id"] == env_id and s["baseline"]), None)
-        metric = headline_key(env_id)
+        metric = next(s["headline_metric"] for s in summaries if s["env_id"] == env_id)
         for col in (1, 3):
             if baseline and metric in baseline:
                 row[col].axhline(baseline[metric], color="k", ls="--", lw=1,
