@@ -93,7 +93,8 @@ nav:
       - What the tests check: guides/tests.md
   - Results: results.md
   - Reproduce: reproduce.md
-  - Benchmark: benchmark.md
+  - Speed benchmark: benchmark.md
+  - Learning benchmark: learning.md
   - Reports:
       - reports/index.md
       - reports/2026-12-15-imitation.md

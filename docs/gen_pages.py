@@ -7,7 +7,9 @@
   seed's ``command.txt``, and its selection, from ``shipped.json``
   (``hopper_envs/eval/policies/``);
 * ``docs/benchmark.md``'s tables, from the ``python -m eval bench --json`` record kept in
-  ``docs/data/bench.json`` (the page's text around them is hand-written).
+  ``docs/data/bench.json`` (the page's text around them is hand-written);
+* ``docs/learning.md``, the learning benchmark (``python -m eval benchmark``), from the
+  shipped runs and the results record ``docs/data/results.json``.
 
     python docs/gen_pages.py           # rewrite the pages
     python docs/gen_pages.py --check   # exit 1 (naming them) if a page is stale
@@ -193,6 +195,9 @@ def pages() -> dict[Path, str]:
     out[DOCS / "reproduce.md"] = reproduce_page()
     bench = DOCS / "benchmark.md"
     out[bench] = benchmark_page(bench.read_text())
+    from hopper_envs.eval.benchmark import PAGE, read_results, render
+
+    out[PAGE] = render(read_results())  # the learning benchmark (python -m eval benchmark)
     return out
 
 

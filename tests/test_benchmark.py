@@ -37,5 +37,7 @@ def test_the_test_figures_come_from_the_results_record(tmp_path):
     assert main(["--results", str(results), "--out", str(page)]) == 0
     text = page.read_text()
     assert text == render(json.loads(results.read_text()))
-    assert "0.97 [0.93, 1.00]" in text and "## Reproduce" in text
+    assert "0.97 [0.93, 1.00]" in text and "## Learning curves" in text
+    anchor = f"reproduce.md#{env_id.split('/')[1].lower()}-{variant}"
+    assert anchor in text, anchor
     assert parse_command(["eval", "benchmark", "--out", str(page)]).out == page

@@ -42,14 +42,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run_folders(patterns: list[str]) -> list[Path]:
-    """The run folders of ``patterns`` (each a folder or a glob), in order, each once;
+    """The run folders of ``patterns``, in order, each once: a folder as given, or a glob's
+    matches that hold a ``learning_curve.json`` (a shipped clone seed has none);
     ``ValueError`` names a pattern that matches none."""
     found: list[Path] = []
     for pattern in patterns:
-        matches = sorted(glob.glob(pattern)) or ([pattern] if Path(pattern).is_dir() else [])
+        if Path(pattern).is_dir():
+            matches = [Path(pattern)]
+        else:
+            matches = [Path(m) for m in sorted(glob.glob(pattern))
+                       if (Path(m) / "learning_curve.json").is_file()]
         if not matches:
             raise ValueError(f"{pattern}: no run folder matches")
-        found += [Path(m) for m in matches if Path(m) not in found]
+        found += [m for m in matches if m not in found]
     return found
 
 
