@@ -206,7 +206,7 @@ def test_command_can_be_fixed_through_reset_options(env):
     low, high = u.command_range
     value = low + 0.25 * (high - low)
     obs, info = env.reset(seed=0, options={u.command_name: value})
-    assert obs[u.observation_structure[u.command_name]] == value
+    assert obs[u.observation_index[u.command_name]] == value
     assert info[u.command_name] == value
 
 

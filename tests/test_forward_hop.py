@@ -147,7 +147,7 @@ def test_randomised_episodes_start_from_the_keyframe():
     obs_nominal, _ = nominal.reset(seed=3)
     obs_randomised, info = randomised.reset(seed=3)
     assert info["dr_leg_stiffness"] != 6000.0
-    height = nominal.observation_structure["torso_height"]
+    height = nominal.observation_index["torso_height"]
     assert abs(obs_randomised[height] - obs_nominal[height]) < 0.03
     assert obs_randomised[height] > 0.05  # the drop keyframe, 0.08 m up, plus noise
 

@@ -154,10 +154,10 @@ def test_cumulative_pitch_in_the_observation_never_jumps():
     env = gym.make(ENV).unwrapped
     obs, _ = env.reset(seed=0)
     controller = FlipController(env)
-    pitch = [obs[env.observation_structure["body_pitch"]]]
+    pitch = [obs[env.observation_index["body_pitch"]]]
     for _ in range(1500):
         obs, _, terminated, _, info = env.step(controller.act(env))
-        pitch.append(obs[env.observation_structure["body_pitch"]])
+        pitch.append(obs[env.observation_index["body_pitch"]])
         if terminated:
             break
     pitch = np.array(pitch)

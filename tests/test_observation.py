@@ -15,11 +15,15 @@ LAYOUT = ObservationLayout(
     ObsField("rates", "rad/s", ("hip_rate", "slide_rate")), ("command", "m/s"))
 
 
-def test_a_layout_gives_structure_units_and_size_in_declared_order():
+def test_a_layout_gives_structure_index_units_and_size_in_declared_order():
     assert LAYOUT.names == ("height", "hip", "slide", "flag", "hip_rate", "slide_rate",
                             "command")
-    assert LAYOUT.structure == {name: i for i, name in enumerate(LAYOUT.names)}
-    assert list(LAYOUT.structure) == list(LAYOUT.names)
+    assert LAYOUT.index == {name: i for i, name in enumerate(LAYOUT.names)}
+    assert list(LAYOUT.index) == list(LAYOUT.names)
+    # Gymnasium v5's observation_structure: each field's size, in order
+    assert LAYOUT.structure == {"height": 1, "joints": 2, "flag": 1, "rates": 2, "command": 1}
+    assert list(LAYOUT.structure) == [f.name for f in LAYOUT.fields]
+    assert sum(LAYOUT.structure.values()) == len(LAYOUT)
     assert LAYOUT.units == {"height": "m", "hip": "rad", "slide": "m", "flag": "0/1",
                             "hip_rate": "rad/s", "slide_rate": "rad/s", "command": "m/s"}
     assert len(LAYOUT) == 7
@@ -33,9 +37,9 @@ def test_building_by_name_equals_the_positional_array():
         obs = LAYOUT.build(**{k: values[k] for k in order})
         assert obs.dtype == np.float64 and obs.shape == (len(LAYOUT),)
         np.testing.assert_array_equal(obs, positional)
-    # every entry sits at its structure index
+    # every entry sits at its index
     obs = LAYOUT.build(**values)
-    assert obs[LAYOUT.structure["slide"]] == -0.3 and obs[LAYOUT.structure["command"]] == 0.7
+    assert obs[LAYOUT.index["slide"]] == -0.3 and obs[LAYOUT.index["command"]] == 0.7
     # numpy vectors give the same bits as lists
     same = LAYOUT.build(**{**values, "joints": np.array([0.2, -0.3]), "rates": (4.0, 5.5)})
     assert same.tobytes() == obs.tobytes()
@@ -50,7 +54,7 @@ def test_a_missing_or_unknown_field_is_an_error():
 
 def test_a_layout_gives_the_indices_of_named_fields_in_the_order_named():
     assert LAYOUT.indices("rates", "height") == (4, 5, 0)
-    assert LAYOUT.indices("joints") == (LAYOUT.structure["hip"], LAYOUT.structure["slide"])
+    assert LAYOUT.indices("joints") == (LAYOUT.index["hip"], LAYOUT.index["slide"])
     assert LAYOUT.indices() == ()
     # entries are not fields; the error lists the fields
     with pytest.raises(ValueError, match="no observation field 'hip', 'speed'; fields: "
@@ -85,6 +89,8 @@ def test_every_env_builds_its_observation_from_its_layout(env_id):
     u = env.unwrapped
     layout = type(u).observation_layout
     assert u.observation_structure is layout.structure
+    assert u.observation_index is layout.index
+    assert sum(u.observation_structure.values()) == env.observation_space.shape[0]
     assert env.observation_space.shape == (len(layout),)
     assert all(layout.units[name] for name in layout.names)
     doc = next(c.__doc__ for c in type(u).__mro__
@@ -96,7 +102,7 @@ def test_every_env_builds_its_observation_from_its_layout(env_id):
         obs, *_ = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
     np.testing.assert_array_equal(obs, u._get_obs())
     # named entries hold the named quantities
-    idx = u.observation_structure
+    idx = u.observation_index
     expected = NAMED[env_id.split("/")[1].split("-")[0]](u)
     for name, value in expected.items():
         assert obs[idx[name]] == value, name

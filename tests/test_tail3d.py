@@ -60,7 +60,7 @@ def test_attitude_error_is_geodesic_and_in_the_observation():
     env = gym.make(ENV)
     u = env.unwrapped
     obs, info = env.reset(seed=3, options={"target_angle": 0.7, "target_axis": [0, 2, 0]})
-    idx = u.observation_structure
+    idx = u.observation_index
     np.testing.assert_allclose(info["target_axis"], [0, 1, 0])
     error = obs[[idx["attitude_error_x"], idx["attitude_error_y"], idx["attitude_error_z"]]]
     # the tail's reset noise has not moved the body yet: the error is the command itself

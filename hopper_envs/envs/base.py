@@ -13,8 +13,9 @@
 * keyframe + seeded-noise resets, ``reset(options=...)`` validation, and pickling that
   keeps the full simulation state, the task state and the random generator;
 * the observation's layout: a task declares its named fields once
-  (``observation_layout``, an :class:`ObservationLayout`), which gives both
-  ``observation_structure`` and the builder ``_get_obs`` fills by name.
+  (``observation_layout``, an :class:`ObservationLayout`), which gives
+  ``observation_structure`` (field name -> size, Gymnasium v5's meaning),
+  ``observation_index`` (entry name -> index) and the builder ``_get_obs`` fills by name.
 
 Subclasses implement ``_get_obs``, ``_reward_terms``, ``_is_terminated``, ``_task_info``,
 ``_sample_command``/``_command_from_options`` and the task bookkeeping hooks
@@ -46,9 +47,10 @@ class ObsField(NamedTuple):
     """One named field of an observation: a scalar, or a vector of named entries.
 
     Attributes:
-        name: the builder's keyword; for a scalar also its ``observation_structure`` key.
+        name: the builder's keyword and the field's ``observation_structure`` key; for a
+            scalar also its ``observation_index`` key.
         unit: the unit of every entry, or one unit per entry of a vector.
-        entries: a vector's entry names (its ``observation_structure`` keys), in order;
+        entries: a vector's entry names (its ``observation_index`` keys), in order;
             empty for a scalar.
     """
 
@@ -61,10 +63,12 @@ class ObservationLayout:
     """The fields of a task's observation, declared once, in order.
 
     ``ObservationLayout(("torso_height", "m"), ObsField("joint_angles", "rad", ("hip1",
-    "knee1")), ...)`` gives ``structure`` (entry name -> index), ``units`` (entry name ->
-    unit) and ``build(**values)``, which returns the observation array from the fields'
-    values passed by name (a vector field takes a flat sequence of its entries' values; a
-    list of floats is the fastest, as ``build`` unpacks it). A missing or unknown field
+    "knee1")), ...)`` gives ``structure`` (field name -> its number of entries, in order:
+    Gymnasium v5's ``observation_structure``, whose sizes add up to the observation's),
+    ``index`` (entry name -> index), ``units`` (entry name -> unit) and
+    ``build(**values)``, which returns the observation array from the fields' values passed
+    by name (a vector field takes a flat sequence of its entries' values; a list of floats
+    is the fastest, as ``build`` unpacks it). A missing or unknown field
     raises ``TypeError``. ``build`` is generated once, as a function whose keyword
     parameters are the field names, so that filling by name costs about what listing the
     values in order does (the per-step hot path).
@@ -89,7 +93,8 @@ class ObservationLayout:
             if duplicates:
                 raise ValueError(f"observation {what} names repeat: {duplicates}")
         self.names: tuple[str, ...] = tuple(names)
-        self.structure: dict[str, int] = {name: i for i, name in enumerate(names)}
+        self.index: dict[str, int] = {name: i for i, name in enumerate(names)}
+        self.structure: dict[str, int] = {f.name: len(f.entries) or 1 for f in self.fields}
         self.units: dict[str, str] = dict(zip(names, units))
         items = ", ".join(f"*{f.name}" if f.entries else f.name for f in self.fields)
         parameters = ", ".join(f.name for f in self.fields)
@@ -107,7 +112,7 @@ class ObservationLayout:
         if unknown:
             raise ValueError(f"no observation field {', '.join(map(repr, unknown))}; "
                              f"fields: {', '.join(by_name)}")
-        return tuple(self.structure[entry] for name in fields for entry in by_name[name])
+        return tuple(self.index[entry] for name in fields for entry in by_name[name])
 
     def __len__(self) -> int:
         return len(self.names)
@@ -127,8 +132,11 @@ class HopperEnvBase(MujocoEnv):
     start_keyframe: str = "stand"
     #: the task's observation fields, in order (set by each task)
     observation_layout: ObservationLayout
-    #: observation entry name -> index (from ``observation_layout``)
+    #: observation field name -> its number of entries, in observation order (Gymnasium
+    #: v5's meaning; the sizes add up to the observation's), from ``observation_layout``
     observation_structure: dict[str, int]
+    #: observation entry name -> its index in the observation, from ``observation_layout``
+    observation_index: dict[str, int]
     #: the number type of the task logic (``hopper_envs.ops``): floats here; a vector env
     #: runs the same methods on a copy that holds arrays, with ``ARRAY``
     _ops = SCALAR
@@ -144,6 +152,7 @@ class HopperEnvBase(MujocoEnv):
         super().__init_subclass__(**kwargs)
         if "observation_layout" in cls.__dict__:
             cls.observation_structure = cls.observation_layout.structure
+            cls.observation_index = cls.observation_layout.index
 
     def __init__(
         self,

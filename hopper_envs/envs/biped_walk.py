@@ -54,7 +54,8 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
 
     ## Observation Space
 
-    ``Box(-1e10, 1e10, (17,), float64)``; indices by name in ``observation_structure``.
+    ``Box(-1e10, 1e10, (17,), float64)``; indices by name in ``observation_index``
+    (field sizes in ``observation_structure``).
 
     | Num | Observation                                                   | Unit  |
     |-----|---------------------------------------------------------------|-------|

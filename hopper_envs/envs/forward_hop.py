@@ -49,7 +49,8 @@ class ForwardHopEnv(TailedHopperEnv):
 
     ## Observation Space
 
-    ``Box(-1e10, 1e10, (14,), float64)``; indices by name in ``observation_structure``.
+    ``Box(-1e10, 1e10, (14,), float64)``; indices by name in ``observation_index``
+    (field sizes in ``observation_structure``).
 
     | Num | Observation                                               | Unit  |
     |-----|-----------------------------------------------------------|-------|

@@ -57,7 +57,8 @@ class FrontFlipEnv(TailedHopperEnv):
 
     ## Observation Space
 
-    ``Box(-1e10, 1e10, (19,), float64)``; indices by name in ``observation_structure``.
+    ``Box(-1e10, 1e10, (19,), float64)``; indices by name in ``observation_index``
+    (field sizes in ``observation_structure``).
 
     | Num | Observation                                                  | Unit  |
     |-----|--------------------------------------------------------------|-------|

@@ -84,7 +84,8 @@ class TailReorient3DEnv(HopperEnvBase):
 
     ## Observation Space
 
-    ``Box(-1e10, 1e10, (23,), float64)``; indices by name in ``observation_structure``.
+    ``Box(-1e10, 1e10, (23,), float64)``; indices by name in ``observation_index``
+    (field sizes in ``observation_structure``).
     No Euler angles: every entry is finite and continuous at every attitude.
 
     | Num   | Observation                                                   | Unit  |

@@ -43,7 +43,7 @@ class VerticalHopEnv(TailedHopperEnv):
     ## Observation Space
 
     ``Box(-1e10, 1e10, (9,), float64)`` (1e10 is MuJoCo's divergence bound, ``mjMAXVAL``);
-    indices by name in ``observation_structure``.
+    indices by name in ``observation_index`` (field sizes in ``observation_structure``).
 
     | Num | Observation                                           | Unit |
     |-----|-------------------------------------------------------|------|

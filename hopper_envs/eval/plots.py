@@ -55,7 +55,7 @@ def vertical_hop(results: dict[str, list], out_dir: Path, env) -> list[Path]:
 
     u = env.unwrapped
     controller = EnergyPumpingController(u)
-    idx = u.observation_structure
+    idx = u.observation_index
     fig, axes = plt.subplots(1, len(results), figsize=(5 * len(results), 4.6), squeeze=False)
     for ax, (name, episodes) in zip(axes[0], results.items()):
         for ep in (episodes[0], episodes[len(episodes) // 2], episodes[-1]):
@@ -342,7 +342,7 @@ def biped_walk(results: dict[str, list], out_dir: Path, env) -> list[Path]:
 
     plt = _pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
-    idx = env.unwrapped.observation_structure
+    idx = env.unwrapped.observation_index
     dt = env.unwrapped.dt
     written = []
     names = list(results)
