@@ -15,7 +15,10 @@
 * the observation's layout: a task declares its named fields once
   (``observation_layout``, an :class:`ObservationLayout`), which gives
   ``observation_structure`` (field name -> size, Gymnasium v5's meaning),
-  ``observation_index`` (entry name -> index) and the builder ``_get_obs`` fills by name.
+  ``observation_index`` (entry name -> index) and the builder ``_get_obs`` fills by name;
+* Gymnasium's MuJoCo surface: ``init_qpos``/``init_qvel`` (the start keyframe),
+  ``camera_id`` or ``camera_name``, and the render modes ``human``, ``rgb_array``,
+  ``depth_array`` and ``rgbd_tuple``.
 
 Subclasses implement ``_get_obs``, ``_reward_terms``, ``_is_terminated``, ``_task_info``,
 ``_sample_command``/``_command_from_options`` and the task bookkeeping hooks
@@ -124,12 +127,14 @@ class ObservationLayout:
 class HopperEnvBase(MujocoEnv):
     """Base class: see the module docstring. Not registered by itself."""
 
-    metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}
+    metadata = {"render_modes": ["human", "rgb_array", "depth_array", "rgbd_tuple"]}
 
     #: joint names the task removes from the model (welded at 0)
     locked_joints: tuple[str, ...] = ()
     #: keyframe the episode starts from
     start_keyframe: str = "stand"
+    #: the camera rendered when neither ``camera_id`` nor ``camera_name`` is given
+    default_camera_name: str = "side"
     #: the task's observation fields, in order (set by each task)
     observation_layout: ObservationLayout
     #: observation field name -> its number of entries, in observation order (Gymnasium
@@ -165,6 +170,7 @@ class HopperEnvBase(MujocoEnv):
         camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
         actuator_limits: dict[str, float] | None = None,
+        camera_id: int | None = None,
     ):
         check_positive_int("frame_skip", frame_skip)
         check_nonnegative("reset_noise_scale", reset_noise_scale)
@@ -172,6 +178,15 @@ class HopperEnvBase(MujocoEnv):
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, "
                 f"got {render_mode!r}")
+        if camera_id is not None and camera_name is not None:
+            raise ValueError(f"camera_id={camera_id!r} and camera_name={camera_name!r}: give "
+                             "one of them, not both (as MujocoEnv)")
+        if camera_id is not None and (isinstance(camera_id, bool)
+                                      or not isinstance(camera_id, (int, np.integer))):
+            raise ValueError(f"camera_id must be an int (-1 for the free camera), "
+                             f"got {camera_id!r}")
+        if camera_id is None and camera_name is None:
+            camera_name = self.default_camera_name
         self._xml_file = xml_file
         self._actuator_limits = dict(actuator_limits or {})
         path = model_path(xml_file)  # fails here, naming xml_file, if it does not exist
@@ -179,10 +194,11 @@ class HopperEnvBase(MujocoEnv):
 
         MujocoEnv.__init__(
             self, str(path), int(frame_skip), observation_space=None,
-            render_mode=render_mode, width=width, height=height, camera_name=camera_name,
-            default_camera_config=default_camera_config,
+            render_mode=render_mode, width=width, height=height, camera_id=camera_id,
+            camera_name=camera_name, default_camera_config=default_camera_config,
         )
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.dt))}
+        self._check_camera(camera_id, camera_name)
 
         self._ctrl_center = self.model.actuator_ctrlrange.mean(axis=1)
         self._ctrl_half = 0.5 * (self.model.actuator_ctrlrange[:, 1]
@@ -197,6 +213,9 @@ class HopperEnvBase(MujocoEnv):
         self._start_key = self.model.key(self.start_keyframe).id
         self._setup_task()
         self._init_task()
+        #: the state an episode starts from before its noise (Gymnasium's ``init_qpos`` and
+        #: ``init_qvel``): with ``reset_noise_scale=0`` a reset starts exactly there
+        self.init_qpos, self.init_qvel = self._start_state()
         self._obs = self._get_obs()
         if self._obs.shape != (len(self.observation_layout),):
             raise RuntimeError(
@@ -211,6 +230,24 @@ class HopperEnvBase(MujocoEnv):
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
         return model, mujoco.MjData(model)
+
+    def _check_camera(self, camera_id: int | None, camera_name: str | None) -> None:
+        """``ValueError`` naming a ``camera_id`` or ``camera_name`` the model lacks."""
+        ncam = self.model.ncam
+        if camera_id is not None and not -1 <= camera_id < ncam:
+            raise ValueError(f"camera_id={camera_id!r}: the model has {ncam} cameras "
+                             f"(0..{ncam - 1}), or -1 for the free camera")
+        if camera_name is not None and mujoco.mj_name2id(
+                self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name) < 0:
+            names = [self.model.camera(i).name for i in range(ncam)]
+            raise ValueError(f"camera_name={camera_name!r}: the model's cameras are {names}")
+
+    def _start_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(init_qpos, init_qvel)``: the start keyframe's qpos and qvel, where a reset
+        with ``reset_noise_scale=0`` starts (a task that sets more of its start state at
+        reset adds it here)."""
+        return (self.model.key_qpos[self._start_key].copy(),
+                self.model.key_qvel[self._start_key].copy())
 
     def _set_action_space(self) -> spaces.Box:
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.model.nu,), dtype=np.float32)

@@ -143,7 +143,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     | ``link_mass_scale_range`` | pair | (1, 1)       | factor on each link's mass, drawn per link and episode |
     | ``friction_range``     | pair or None | None    | foot-floor friction coefficient drawn per episode |
     | ``reset_noise_scale``  | float | 0.005          | half-width of the reset noise |
-    | ``render_mode``, ``width``, ``height``, ``camera_name`` | | | as in the other envs (``side`` tracks the robot) |
+    | ``render_mode``, ``width``, ``height``, ``camera_name``, ``camera_id`` | | | as in the other envs (``side`` tracks the robot) |
 
     ## Version History
 
@@ -182,8 +182,9 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,
         height: int = DEFAULT_SIZE,
-        camera_name: str = "side",
+        camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
+        camera_id: int | None = None,
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         self._command_range = check_range("target_speed_range", target_speed_range, 0.0)
@@ -214,7 +215,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         super().__init__(
             xml_file=xml_file, frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
             render_mode=render_mode, width=width, height=height, camera_name=camera_name,
-            default_camera_config=default_camera_config,
+            default_camera_config=default_camera_config, camera_id=camera_id,
         )
 
     @property

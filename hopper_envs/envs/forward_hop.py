@@ -130,7 +130,7 @@ class ForwardHopEnv(TailedHopperEnv):
     | ``tail_mass_scale_range``   | pair  | (1, 1)        | factor on the tail mass |
     | ``friction_range``          | pair or None | None   | foot-floor friction coefficient drawn per episode |
     | ``reset_noise_scale``       | float | 0.01          | half-width of the reset noise |
-    | ``render_mode``, ``width``, ``height``, ``camera_name`` | | | as in ``VerticalHop-v0`` |
+    | ``render_mode``, ``width``, ``height``, ``camera_name``, ``camera_id`` | | | as in ``VerticalHop-v0`` |
 
     ## Version History
 
@@ -168,8 +168,9 @@ class ForwardHopEnv(TailedHopperEnv):
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,
         height: int = DEFAULT_SIZE,
-        camera_name: str = "side",
+        camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
+        camera_id: int | None = None,
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         target_speed_range = check_range("target_speed_range", target_speed_range)
@@ -195,7 +196,7 @@ class ForwardHopEnv(TailedHopperEnv):
                 command_range=target_speed_range, xml_file=xml_file, frame_skip=frame_skip,
                 reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
                 height=height, camera_name=camera_name,
-                default_camera_config=default_camera_config,
+                default_camera_config=default_camera_config, camera_id=camera_id,
                 actuator_limits={"hip": hip_torque_limit},
             )
         except ValueError as exc:

@@ -150,7 +150,7 @@ class FrontFlipEnv(TailedHopperEnv):
     | ``fall_pitch``       | float | 0.8                           | upright error beyond which a stance is a fall, rad |
     | ``fall_height``      | float | 0.12                          | torso drop below touchdown height that counts as a fall, m |
     | ``reset_noise_scale``| float | 0.01                          | half-width of the reset noise |
-    | ``render_mode``, ``width``, ``height``, ``camera_name`` | | | as in ``VerticalHop-v0`` |
+    | ``render_mode``, ``width``, ``height``, ``camera_name``, ``camera_id`` | | | as in ``VerticalHop-v0`` |
 
     ## Version History
 
@@ -181,8 +181,9 @@ class FrontFlipEnv(TailedHopperEnv):
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,
         height: int = DEFAULT_SIZE,
-        camera_name: str = "side",
+        camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
+        camera_id: int | None = None,
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         for name in ("rotation_weight", "landing_weight", "hop_weight", "healthy_reward",
@@ -199,7 +200,7 @@ class FrontFlipEnv(TailedHopperEnv):
             command_range=None, xml_file=xml_file, frame_skip=frame_skip,
             reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
             height=height, camera_name=camera_name,
-            default_camera_config=default_camera_config,
+            default_camera_config=default_camera_config, camera_id=camera_id,
         )
 
     # -- task state ----------------------------------------------------------------------

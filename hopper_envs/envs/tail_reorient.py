@@ -120,7 +120,10 @@ class TailReorient3DEnv(HopperEnvBase):
     (uniform on SO(3), or the identity with ``random_initial_attitude=False``), uniform noise
     of ``reset_noise_scale`` on the tail joints (clipped to their ranges), the tail at rest
     and the robot moving up at ``g flight_duration / 2`` so that the flight's arc ends at
-    the start height. The angular momentum is zero. The command: ``target_angle`` uniform in
+    the start height (``init_qpos``/``init_qvel`` hold the keyframe with that rise: with
+    ``reset_noise_scale=0`` and ``random_initial_attitude=False`` an episode starts there;
+    the random attitude is a draw of the task, not reset noise, so ``reset_noise_scale=0``
+    alone keeps it). The angular momentum is zero. The command: ``target_angle`` uniform in
     ``[0, max_target_angle]``, ``target_axis`` from ``axis_distribution``; both can be set
     with ``reset(options={"target_angle": a, "target_axis": (x, y, z)})``.
 
@@ -159,7 +162,8 @@ class TailReorient3DEnv(HopperEnvBase):
     | ``terminal_tolerance``    | float | 0.03        | width of the terminal reward, rad (1.7 deg) |
     | ``reset_noise_scale``     | float | 0.01        | half-width of the tail-joint reset noise |
     | ``render_mode``, ``width``, ``height`` | | | as in ``VerticalHop-v0`` |
-    | ``camera_name``           | str   | ``"track"`` | ``track`` (follows the robot) or ``fixed`` |
+    | ``camera_name``           | str   | None: ``"track"`` | ``track`` (follows the robot) or ``fixed`` |
+    | ``camera_id``             | int   | None        | as in ``VerticalHop-v0`` |
 
     ## Version History
 
@@ -167,6 +171,7 @@ class TailReorient3DEnv(HopperEnvBase):
     """
 
     start_keyframe = "flight"
+    default_camera_name = "track"
     command_name = "target_angle"
     reward_term_names = ("attitude", "ctrl", "joint_limit", "terminal")
     observation_layout = _OBSERVATION
@@ -191,8 +196,9 @@ class TailReorient3DEnv(HopperEnvBase):
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,
         height: int = DEFAULT_SIZE,
-        camera_name: str = "track",
+        camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
+        camera_id: int | None = None,
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         check_positive("flight_duration", flight_duration)
@@ -229,7 +235,7 @@ class TailReorient3DEnv(HopperEnvBase):
         super().__init__(
             xml_file=xml_file, frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
             render_mode=render_mode, width=width, height=height, camera_name=camera_name,
-            default_camera_config=default_camera_config,
+            default_camera_config=default_camera_config, camera_id=camera_id,
         )
 
     # -- model ---------------------------------------------------------------------------
@@ -294,6 +300,14 @@ class TailReorient3DEnv(HopperEnvBase):
         return command or None
 
     # -- reset ---------------------------------------------------------------------------
+    def _start_state(self) -> tuple[np.ndarray, np.ndarray]:
+        qpos, qvel = super()._start_state()
+        # the rise of _apply_reset_noise (the drawn attitude, with random_initial_attitude,
+        # is a draw, not noise: init_qpos keeps the keyframe's)
+        root = self.model.jnt_dofadr[self.model.joint("root").id]
+        qvel[root:root + 3] = (0.0, 0.0, 0.5 * self._gravity * self._flight_duration)
+        return qpos, qvel
+
     def _apply_reset_noise(self) -> None:
         p = self.physics
         if self._random_attitude:

@@ -100,9 +100,10 @@ class VerticalHopEnv(TailedHopperEnv):
     | ``healthy_reward``      | float | 0.1                          | per-step alive reward |
     | ``ctrl_cost_weight``    | float | 0.05                         | weight of the control cost |
     | ``reset_noise_scale``   | float | 0.01                         | half-width of the reset noise |
-    | ``render_mode``         | str   | None                         | ``human``, ``rgb_array`` or ``depth_array`` |
+    | ``render_mode``         | str   | None                         | ``human``, ``rgb_array``, ``depth_array`` or ``rgbd_tuple`` |
     | ``width``, ``height``   | int   | 480                          | render size, pixels |
-    | ``camera_name``         | str   | ``"side"``                   | ``side`` (tracking) or ``fixed`` |
+    | ``camera_name``         | str   | None: ``"side"``             | ``side`` (tracking) or ``fixed`` |
+    | ``camera_id``           | int   | None                         | the camera by index (-1: the free camera), instead of ``camera_name`` |
 
     ## Version History
 
@@ -128,8 +129,9 @@ class VerticalHopEnv(TailedHopperEnv):
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,
         height: int = DEFAULT_SIZE,
-        camera_name: str = "side",
+        camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
+        camera_id: int | None = None,
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         target_height_range = check_range("target_height_range", target_height_range, 0.0)
@@ -144,7 +146,7 @@ class VerticalHopEnv(TailedHopperEnv):
             command_range=target_height_range, xml_file=xml_file, frame_skip=frame_skip,
             reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
             height=height, camera_name=camera_name,
-            default_camera_config=default_camera_config,
+            default_camera_config=default_camera_config, camera_id=camera_id,
         )
 
     @property
