@@ -55,6 +55,9 @@ _INPUT_FIELDS = ("ctrl", "qfrc_applied", "xfrc_applied")
 _FORWARD_ONE_BY_ONE = 2
 _BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
+#: characters of a string in the task state's arrays (a phase name): numpy's fixed-width
+#: strings keep the task logic's selects and comparisons fast; a longer one is refused
+_STRING_WIDTH = 16
 
 
 class BatchedVectorEnv(VectorEnv):
@@ -389,9 +392,7 @@ class BatchedVectorEnv(VectorEnv):
         rows = [info if info else fill for info in infos]
         out: dict[str, Any] = {}
         for key in fill:
-            values = [info[key] for info in rows]
-            out[key] = (np.array(values, dtype=object) if key == "physics_error"
-                        else np.array(values))
+            out[key] = _info_column([info[key] for info in rows])
             out[f"_{key}"] = mask
         return out
 
@@ -415,11 +416,14 @@ class BatchedVectorEnv(VectorEnv):
             for key, value in items:
                 key = prefix + key
                 if type(value) is not np.ndarray or value.shape[:1] != (n,):
-                    info[key] = np.full(n, value)
+                    info[key] = (np.full(n, value) if isinstance(value, (int, float, np.number))
+                                 else _info_column([value] * n))
                 elif value.dtype == np.float64 and value.ndim == 1:
                     info[key] = None  # its row of the copy below, in the keys' order
                     floats.append(value)
                     float_keys.append(key)
+                elif value.dtype.kind == "U":  # strings: objects, as VectorEnv._add_info
+                    info[key] = value.astype(object)
                 else:
                     info[key] = value.copy()
                 info["_" + key] = mask
@@ -455,6 +459,19 @@ def _nothing() -> None:
     pass
 
 
+def _info_column(values: list) -> np.ndarray:
+    """One info key's values by sub-env as the array ``VectorEnv._add_info`` builds:
+    numbers as a number array, arrays stacked, anything else (strings, None) in an object
+    array (never a fixed-width string array, which would cut a longer string)."""
+    first = values[0]
+    if isinstance(first, (int, float, np.number, np.ndarray)):
+        return np.array(values)
+    column = np.empty(len(values), dtype=object)
+    for i, value in enumerate(values):
+        column[i] = value
+    return column
+
+
 def _rows(value, num_envs: int) -> np.ndarray:
     """A reward term as ``(num_envs,)`` floats: the term's own array when it is one, else
     its value broadcast (as ``np.where`` over every sub-env would give it)."""
@@ -485,8 +502,18 @@ def stack(values: list) -> Any:
             setattr(out, f.name, stack([getattr(v, f.name) for v in values]))
         return out
     if isinstance(first, str):
-        return np.array(values, dtype="<U16")
+        _check_width(values)
+        return np.array(values, dtype=f"<U{_STRING_WIDTH}")
     return np.array(values)
+
+
+def _check_width(strings) -> None:
+    """``ValueError`` for a string of the task state longer than ``_STRING_WIDTH``, which a
+    fixed-width array would cut."""
+    long = [v for v in strings if len(v) > _STRING_WIDTH]
+    if long:
+        raise ValueError(f"task state strings {long} are longer than {_STRING_WIDTH} "
+                         "characters (hopper_envs.envs.vector._STRING_WIDTH)")
 
 
 def with_rows(container: Any, ids: list[int], values: list) -> Any:
@@ -512,8 +539,11 @@ class RowWriter:
         out = []
         for leaf, get in zip(leaves, self._getters):
             array = leaf.copy() if type(leaf) is np.ndarray else np.array(leaf)
-            for i, value in zip(ids, values):
-                array[i] = get(value)
+            rows = [get(value) for value in values]
+            if array.dtype.kind == "U":
+                _check_width(rows)
+            for i, row in zip(ids, rows):
+                array[i] = row
             out.append(array)
         return self._build(container, iter(out))
 
