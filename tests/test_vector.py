@@ -212,7 +212,7 @@ def test_constructor_and_reset_arguments_are_checked():
     venv = gym.make_vec(env_id, num_envs=2)
     with pytest.raises(ValueError, match="seed"):
         venv.reset(seed=[1, 2, 3])
-    with pytest.raises(ValueError, match="reset_mask"):
+    with pytest.raises(TypeError, match="reset_mask"):  # SyncVectorEnv's type
         venv.reset(options={"reset_mask": [1, 0]})
     with pytest.raises(ValueError, match="unknown"):
         venv.reset(options={"no_such_option": 1})

@@ -168,18 +168,24 @@ class BatchedVectorEnv(VectorEnv):
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict | None = None):
         """Reset every sub-env (or those of ``options["reset_mask"]``); ``seed`` is None,
-        one int (sub-env ``i`` gets ``seed + i``) or one seed per sub-env. The other
-        ``options`` go to every reset sub-env, as the single env's ``reset`` takes them."""
+        one int (sub-env ``i`` gets ``seed + i``, and the vector env's own ``np_random``
+        gets ``seed``) or one seed per sub-env. The other ``options`` go to every reset
+        sub-env, as the single env's ``reset`` takes them.
+
+        Raises (before any state changes): ``TypeError`` for a ``reset_mask`` that is not a
+        numpy array of ``dtype=bool``; ``ValueError`` for one of another shape or without a
+        True (``SyncVectorEnv``'s types and messages), for a list of seeds of another length
+        and for options the single env refuses."""
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if mask is None:
             ids = np.arange(self.num_envs)
         else:
-            ids = np.flatnonzero(check_bool_mask("options['reset_mask']", mask,
-                                                 self.num_envs))
+            ids = np.flatnonzero(check_reset_mask(mask, self.num_envs))
+        integer_seed = isinstance(seed, (int, np.integer)) and not isinstance(seed, bool)
         if seed is None:
             seeds = [None] * self.num_envs
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        elif integer_seed:
             seeds = [int(seed) + i for i in range(self.num_envs)]
         else:
             seeds = list(seed)
@@ -187,6 +193,8 @@ class BatchedVectorEnv(VectorEnv):
                 raise ValueError(f"seed: {len(seeds)} seeds for {self.num_envs} sub-envs")
         for i in ids:  # validate before touching any state
             self.envs[i]._command_from_options(options)
+        if integer_seed:  # np_random and np_random_seed, as Gymnasium's native vector envs
+            super().reset(seed=int(seed))
         first = self._reset_ids(ids, seeds, options or None)
         self._elapsed[ids] = 0
         self._autoreset[ids] = False
@@ -326,13 +334,18 @@ class BatchedVectorEnv(VectorEnv):
         return terminated, truncated
 
     def _validate(self, actions) -> tuple[np.ndarray, np.ndarray]:
-        """The actions as float64 ``(num_envs, nu)``, and clipped to [-1, 1]."""
+        """The actions as float64 ``(num_envs, nu)``, and clipped to [-1, 1]. A scalar
+        raises ``TypeError`` (``SyncVectorEnv`` cannot iterate over it), any other bad
+        action ``ValueError`` (too few or too many rows, as ``SyncVectorEnv``)."""
         shape = (self.num_envs, self._nu)
         try:
             array = np.asarray(actions, dtype=np.float64)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"actions must be numeric with shape {shape}: {exc}") from exc
         if array.shape != shape:
+            if array.ndim == 0:
+                raise TypeError(f"actions must be an array of shape {shape}, one row per "
+                                f"sub-env; got the scalar {actions!r}")
             raise ValueError(f"actions have shape {array.shape}, expected {shape}")
         if not np.isfinite(array).all():
             bad = sorted(set(np.flatnonzero(~np.isfinite(array).all(axis=1)).tolist()))
@@ -457,6 +470,25 @@ def vector_env_class(env_class: type) -> type:
 
 def _nothing() -> None:
     pass
+
+
+def check_reset_mask(mask, num_envs: int) -> np.ndarray:
+    """``options["reset_mask"]`` of ``reset``, checked as ``SyncVectorEnv`` checks it, with
+    its exception types and messages: a numpy array (``TypeError``) of shape
+    ``(num_envs,)`` (``ValueError``), of ``dtype=bool`` (``TypeError``), with a True
+    (``ValueError``)."""
+    if not isinstance(mask, np.ndarray):
+        raise TypeError(f"`options['reset_mask']` must be a numpy array, got {type(mask)}")
+    if mask.shape != (num_envs,):
+        raise ValueError(f"`options['reset_mask']` must have shape `({num_envs},)`, got "
+                         f"{mask.shape}")
+    if mask.dtype != np.bool_:
+        raise TypeError(f"`options['reset_mask']` must have `dtype=np.bool_`, got "
+                        f"{mask.dtype}")
+    if not mask.any():
+        raise ValueError("`options['reset_mask']` must contain a boolean array with at "
+                         f"least one True value, got reset_mask={mask}")
+    return mask
 
 
 def _info_column(values: list) -> np.ndarray:
