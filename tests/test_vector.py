@@ -205,7 +205,7 @@ def test_constructor_and_reset_arguments_are_checked():
     env_id = NATIVE[0]
     for kwargs, match in ((dict(num_envs=0), "num_envs"), (dict(num_envs=2, nthread=0),
                                                            "nthread"),
-                          (dict(num_envs=2, render_mode="rgb_array"), "render_mode"),
+                          (dict(num_envs=2, render_mode="human"), "render_mode"),
                           (dict(num_envs=2, max_episode_steps=0), "max_episode_steps")):
         with pytest.raises(ValueError, match=match):
             gym.make_vec(env_id, **kwargs)

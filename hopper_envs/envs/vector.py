@@ -17,13 +17,25 @@ into the batch. A vector env therefore reproduces ``num_envs`` single envs bit f
 seeded as Gymnasium seeds sub-envs (``reset(seed=s)`` gives sub-env ``i`` the seed
 ``s + i``): ``tests/test_vector.py`` checks it for every task with a native vector env.
 
-Gymnasium semantics per sub-env: autoreset ``NEXT_STEP`` (declared in
-``metadata["autoreset_mode"]``: the step after an episode ends resets that sub-env, ignores
-its action and returns its first observation with reward 0); ``info`` has the single env's
-keys as ``(num_envs,)`` arrays, each with its ``_<key>`` mask; ``info["physics_error"]`` is
-``None`` or a message per sub-env (a diverged simulation, or one that MuJoCo's batch
-reports as failed); a bad action raises ``ValueError`` and changes nothing; the registered
-``max_episode_steps`` truncates, as the ``TimeLimit`` wrapper does.
+Gymnasium semantics per sub-env, as ``SyncVectorEnv`` over ``gym.make`` gives them:
+
+* autoreset ``NEXT_STEP`` (declared in ``metadata["autoreset_mode"]``: the step after an
+  episode ends resets that sub-env, ignores its action and returns its first observation
+  with reward 0); the registered ``max_episode_steps`` truncates, as ``TimeLimit`` does;
+* ``info`` has the single env's keys as ``(num_envs,)`` arrays, each with its ``_<key>``
+  mask, of the dtypes ``VectorEnv._add_info`` gives: numbers as numbers, strings (a hop
+  ``phase``, a ``landing_state``) and ``None`` in object arrays; ``info["physics_error"]``
+  is ``None`` or a message per sub-env (a diverged simulation, or one that MuJoCo's batch
+  reports as failed);
+* ``reset(seed=s)`` gives sub-env ``i`` the seed ``s + i`` and, as Gymnasium's own native
+  vector envs (``CartPoleVectorEnv``), seeds the vector env's ``np_random`` with ``s``
+  (``np_random_seed == s``);
+* ``render_mode`` ``rgb_array``, ``depth_array`` or ``rgbd_tuple``: ``render()`` gives one
+  frame per sub-env, a tuple as ``SyncVectorEnv.render`` gives;
+* bad input raises and changes nothing, with ``SyncVectorEnv``'s exception types: a scalar
+  action ``TypeError``; actions of another shape, NaN or inf, or not numbers
+  ``ValueError``; a ``reset_mask`` that is not a numpy array or not of ``dtype=bool``
+  ``TypeError``, of another shape or without a True ``ValueError``.
 """
 
 from __future__ import annotations
@@ -37,6 +49,7 @@ from typing import Any
 import mujoco
 import mujoco.batch
 import numpy as np
+from gymnasium import logger
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -72,22 +85,34 @@ class BatchedVectorEnv(VectorEnv):
         max_episode_steps: truncate each sub-env's episode after this many steps (the
             registration's limit through ``gym.make_vec``); None for no limit.
         nthread: threads of the batch; None for one per CPU core (at most ``num_envs``).
-        **kwargs: the single env's constructor arguments, for every sub-env.
+        looped: run each sub-env's task logic in its single env (None: only where the
+            task has no batch view).
+        render_mode: ``rgb_array``, ``depth_array`` or ``rgbd_tuple`` (``render()`` gives
+            each sub-env's frame), or None. ``human`` is refused: wrap an ``rgb_array``
+            env in ``gymnasium.wrappers.vector.HumanRendering`` to watch it.
+        **kwargs: the single env's constructor arguments, for every sub-env (``width``,
+            ``height``, ``camera_name``, ``camera_id`` and ``default_camera_config`` set
+            the frames).
     """
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP,
+                "render_modes": ["rgb_array", "depth_array", "rgbd_tuple"]}
 
     def __init__(self, env_class: type, num_envs: int, max_episode_steps: int | None = None,
-                 nthread: int | None = None, looped: bool | None = None, **kwargs):
+                 nthread: int | None = None, looped: bool | None = None,
+                 render_mode: str | None = None, **kwargs):
         check_positive_int("num_envs", num_envs)
         check_positive_int("max_episode_steps", max_episode_steps, allow_none=True)
         check_positive_int("nthread", nthread, allow_none=True)
         if nthread is None:
             nthread = min(int(num_envs), os.cpu_count() or 1)
-        if kwargs.get("render_mode") is not None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
-                f"render_mode={kwargs['render_mode']!r}: a native vector env does not render;"
-                " render one simulation with gym.make (the same seed gives the same episode)")
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got "
+                f"{render_mode!r} (a native vector env renders off screen: wrap an rgb_array"
+                " one in gymnasium.wrappers.vector.HumanRendering to watch it)")
+        self.render_mode = render_mode
+        self._renderer = None  # built at the first render()
         self.num_envs = int(num_envs)
         self.max_episode_steps = max_episode_steps
         #: one single env per sub-env: each does its own resets (and holds its model, which
@@ -445,7 +470,52 @@ class BatchedVectorEnv(VectorEnv):
         info["physics_error"], info["_physics_error"] = errors, mask
         return info
 
+    # -- rendering -----------------------------------------------------------------------
+    def render(self) -> tuple | None:
+        """Each sub-env's frame of ``render_mode``, as a tuple (``SyncVectorEnv``'s form):
+        ``(height, width, 3)`` uint8 images, ``(height, width)`` float32 depth maps, or
+        ``(rgb, depth)`` pairs. A sub-env is drawn at its current state (``mj_forward`` on
+        a copy of it: the batch and the episodes are untouched), through the single env's
+        camera (``camera_name``/``camera_id``, ``default_camera_config``) at its
+        ``width`` x ``height``. The single env draws MuJoCo's kinematics as its last
+        physics step left them, computed before that step's integration: one physics step
+        (``model.opt.timestep``) earlier, so its frame may differ from this one at an edge."""
+        if self.render_mode is None:
+            logger.warn("render() without a render_mode: give one to gym.make_vec, e.g. "
+                        "render_mode='rgb_array'")
+            return None
+        if self._renderer is None:
+            self._renderer = self._make_renderer()
+        elif self._renderer.viewer is not None:
+            # its GL context, which another renderer in this process may have replaced
+            self._renderer.viewer.make_context_current()
+        data, frames = self._render_data, []
+        for i, env in enumerate(self.envs):
+            self.batch.get_data(i, data)
+            mujoco.mj_forward(env.model, data)  # its own model, under domain randomisation
+            frames.append(self._renderer.render(self.render_mode))
+        return tuple(frames)
+
+    def _make_renderer(self):
+        """One off-screen renderer for every sub-env (a copy of the first sub-env's,
+        drawing ``_render_data``, into which ``render`` copies each sub-env in turn)."""
+        from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
+
+        first = self.envs[0].mujoco_renderer
+        self._render_data = mujoco.MjData(self.envs[0].model)
+        renderer = MujocoRenderer(
+            self.envs[0].model, self._render_data, first.default_cam_config, first.width,
+            first.height, first.max_geom, camera_id=first.camera_id,
+            visual_options=first._vopt)
+        # a GL context's first frame differs from its later ones (MuJoCo's renderer): draw
+        # one and drop it, so that every sub-env's frame is drawn alike
+        mujoco.mj_forward(self.envs[0].model, self._render_data)
+        renderer.render(self.render_mode)
+        return renderer
+
     def close_extras(self, **kwargs) -> None:
+        if getattr(self, "_renderer", None) is not None:
+            self._renderer.close()
         # a constructor that raised (a bad argument) left no sub-envs, and Gymnasium's
         # __del__ still closes the env
         for env in getattr(self, "envs", ()):
