@@ -628,37 +628,45 @@ def with_rows(container: Any, ids: list[int], values: list) -> Any:
 class RowWriter:
     """``with_rows`` for containers of one structure (that of ``example``, from ``stack``):
     the structure is walked once, here, so that each call only copies the leaf arrays and
-    sets their rows (a native vector env sets rows of its task state at every reset)."""
+    sets their rows (a native vector env sets rows of its task state at every reset). A
+    single-env value has the container's structure with scalars (or vectors) for leaves,
+    so the same walk lists its leaves, in the same order."""
 
     def __init__(self, example: Any):
-        #: by leaf, in order: its getter from a single-env value
-        self._getters: list = []
-        self._flatten, self._build = self._plan(example, lambda value: value)
+        self._flatten, self._build = self._plan(example)
+        leaves: list = []
+        self._flatten(example, leaves)
+        #: the leaves that hold strings (their new rows are checked against the width)
+        self._strings = [j for j, leaf in enumerate(leaves)
+                         if isinstance(leaf, np.ndarray) and leaf.dtype.kind == "U"]
 
     def __call__(self, container: Any, ids: list[int], values: list) -> Any:
         leaves: list = []
         self._flatten(container, leaves)
+        rows = []  # by sub-env: its value's leaves
+        for value in values:
+            row: list = []
+            self._flatten(value, row)
+            rows.append(row)
+        for j in self._strings:
+            _check_width([row[j] for row in rows])
         out = []
-        for leaf, get in zip(leaves, self._getters):
+        for j, leaf in enumerate(leaves):
             array = leaf.copy() if type(leaf) is np.ndarray else np.array(leaf)
-            rows = [get(value) for value in values]
-            if array.dtype.kind == "U":
-                _check_width(rows)
             for i, row in zip(ids, rows):
-                array[i] = row
+                array[i] = row[j]
             out.append(array)
         return self._build(container, iter(out))
 
-    def _plan(self, example: Any, get):
+    def _plan(self, example: Any):
         """``(flatten, build)`` for containers like ``example``: ``flatten(c, out)`` appends
         its leaves to ``out`` and ``build(c, leaves)`` is ``c`` with its leaves taken in
-        turn from the iterator ``leaves``; ``get`` reads this part of a single-env value.
-        Records each leaf's getter, in the same order."""
-        def plans(pairs):  # (name, value, getter) -> (name, flatten, build)
-            return [(name, *self._plan(value, getter)) for name, value, getter in pairs]
+        turn from the iterator ``leaves``."""
+        def plans(pairs):  # (name, value) -> (name, flatten, build)
+            return [(name, *self._plan(value)) for name, value in pairs]
 
         if isinstance(example, dict):
-            parts = plans((k, v, lambda value, k=k: get(value)[k]) for k, v in example.items())
+            parts = plans(example.items())
 
             def flatten_dict(c, out):
                 for k, flatten, _ in parts:
@@ -667,8 +675,7 @@ class RowWriter:
                                                     for k, _, build in parts}
         if isinstance(example, tuple) and hasattr(example, "_fields"):
             cls, fields = type(example), example._fields
-            parts = plans((f, getattr(example, f), lambda value, f=f: getattr(get(value), f))
-                          for f in fields)
+            parts = plans((f, getattr(example, f)) for f in fields)
 
             def flatten_tuple(c, out):
                 for (_, flatten, _), v in zip(parts, c):
@@ -677,8 +684,7 @@ class RowWriter:
                                                           for (_, _, build), v in zip(parts, c)))
         names = _dataclass_fields(type(example))
         if names is not None:
-            parts = plans((n, getattr(example, n), lambda value, n=n: getattr(get(value), n))
-                          for n in names)
+            parts = plans((n, getattr(example, n)) for n in names)
 
             def flatten_dataclass(c, out):
                 for n, flatten, _ in parts:
@@ -691,7 +697,6 @@ class RowWriter:
                     setattr(out, n, build(getattr(c, n), leaves))
                 return out
             return flatten_dataclass, build_dataclass
-        self._getters.append(get)
         return (lambda c, out: out.append(c)), (lambda c, leaves: next(leaves))
 
 
