@@ -629,15 +629,22 @@ def test_record_episode_statistics(env_id, num_envs, num_steps=100):
     vector_wrapper_env.close()
 
 
-@pytest.mark.filterwarnings("ignore:.*precision lowered by casting to float32")  # Dtype
-@pytest.mark.parametrize("env_id", NATIVE)
-@pytest.mark.parametrize("num_envs", (3,))  # (Gymnasium's 1 as well: see the test above)
-@pytest.mark.parametrize("wrapper_name, kwargs", (
+WRAPPERS = (
     ("ClipAction", {}),
     ("RescaleAction", {"min_action": 1, "max_action": 2}),
     ("ClipReward", {"min_reward": -0.25, "max_reward": 0.75}),
     ("DtypeObservation", {"dtype": np.float32}),
-))
+)
+#: every wrapper on the first and the last native env (a tailed hopper and the perturbed
+#: biped), and one wrapper, in turn, on each other one: test_vector_env_equal already shows
+#: every native env's outputs equal to SyncVectorEnv's, which these wrappers only transform
+WRAPPER_CASES = [*((e, *w) for e in (NATIVE[0], NATIVE[-1]) for w in WRAPPERS),
+                 *((e, *WRAPPERS[i % len(WRAPPERS)]) for i, e in enumerate(NATIVE[1:-1]))]
+
+
+@pytest.mark.filterwarnings("ignore:.*precision lowered by casting to float32")  # Dtype
+@pytest.mark.parametrize("num_envs", (3,))  # (Gymnasium's 1 as well: see the test above)
+@pytest.mark.parametrize("env_id, wrapper_name, kwargs", WRAPPER_CASES)
 def test_vector_wrapper_equivalence(env_id, num_envs, wrapper_name, kwargs, num_steps=50):
     """A vector wrapper over the native env against SyncVectorEnv over gym.make envs in the
     single-env wrapper."""
