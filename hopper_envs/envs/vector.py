@@ -269,6 +269,13 @@ class BatchedVectorEnv(VectorEnv):
 
     # -- step ----------------------------------------------------------------------------
     def step(self, actions):
+        """Step the active sub-envs by one control step each, resetting those whose episode
+        ended in the previous step (NEXT_STEP: see the module docstring).
+
+        Raises (before any state changes): ``TypeError`` for a scalar action, which
+        ``SyncVectorEnv`` cannot iterate over; ``ValueError`` for actions of another shape
+        (too few or too many rows, as ``SyncVectorEnv``), not numbers, NaN or inf;
+        ``RuntimeError`` before the first ``reset``."""
         if not self._started:
             raise RuntimeError("call reset() before step()")
         array, clipped = self._validate(actions)
