@@ -206,14 +206,14 @@ def test_constructor_and_reset_arguments_are_checked():
     env_id = NATIVE[0]
     for kwargs, match in ((dict(num_envs=0), "num_envs"), (dict(num_envs=2, nthread=0),
                                                            "nthread"),
-                          (dict(num_envs=2, render_mode="rgb_array"), "render_mode"),
+                          (dict(num_envs=2, render_mode="human"), "render_mode"),
                           (dict(num_envs=2, max_episode_steps=0), "max_episode_steps")):
         with pytest.raises(ValueError, match=match):
             gym.make_vec(env_id, **kwargs)
     venv = gym.make_vec(env_id, num_envs=2)
     with pytest.raises(ValueError, match="seed"):
         venv.reset(seed=[1, 2, 3])
-    with pytest.raises(ValueError, match="reset_mask"):
+    with pytest.raises(TypeError, match="reset_mask"):  # SyncVectorEnv's type
         venv.reset(options={"reset_mask": [1, 0]})
     with pytest.raises(ValueError, match="unknown"):
         venv.reset(options={"no_such_option": 1})

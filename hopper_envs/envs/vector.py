@@ -17,13 +17,25 @@ into the batch. A vector env therefore reproduces ``num_envs`` single envs bit f
 seeded as Gymnasium seeds sub-envs (``reset(seed=s)`` gives sub-env ``i`` the seed
 ``s + i``): ``tests/test_vector.py`` checks it for every task with a native vector env.
 
-Gymnasium semantics per sub-env: autoreset ``NEXT_STEP`` (declared in
-``metadata["autoreset_mode"]``: the step after an episode ends resets that sub-env, ignores
-its action and returns its first observation with reward 0); ``info`` has the single env's
-keys as ``(num_envs,)`` arrays, each with its ``_<key>`` mask; ``info["physics_error"]`` is
-``None`` or a message per sub-env (a diverged simulation, or one that MuJoCo's batch
-reports as failed); a bad action raises ``ValueError`` and changes nothing; the registered
-``max_episode_steps`` truncates, as the ``TimeLimit`` wrapper does.
+Gymnasium semantics per sub-env, as ``SyncVectorEnv`` over ``gym.make`` gives them:
+
+* autoreset ``NEXT_STEP`` (declared in ``metadata["autoreset_mode"]``: the step after an
+  episode ends resets that sub-env, ignores its action and returns its first observation
+  with reward 0); the registered ``max_episode_steps`` truncates, as ``TimeLimit`` does;
+* ``info`` has the single env's keys as ``(num_envs,)`` arrays, each with its ``_<key>``
+  mask, of the dtypes ``VectorEnv._add_info`` gives: numbers as numbers, strings (a hop
+  ``phase``, a ``landing_state``) and ``None`` in object arrays; ``info["physics_error"]``
+  is ``None`` or a message per sub-env (a diverged simulation, or one that MuJoCo's batch
+  reports as failed);
+* ``reset(seed=s)`` gives sub-env ``i`` the seed ``s + i`` and, as Gymnasium's own native
+  vector envs (``CartPoleVectorEnv``), seeds the vector env's ``np_random`` with ``s``
+  (``np_random_seed == s``);
+* ``render_mode`` ``rgb_array``, ``depth_array`` or ``rgbd_tuple``: ``render()`` gives one
+  frame per sub-env, a tuple as ``SyncVectorEnv.render`` gives;
+* bad input raises and changes nothing, with ``SyncVectorEnv``'s exception types: a scalar
+  action ``TypeError``; actions of another shape, NaN or inf, or not numbers
+  ``ValueError``; a ``reset_mask`` that is not a numpy array or not of ``dtype=bool``
+  ``TypeError``, of another shape or without a True ``ValueError``.
 """
 
 from __future__ import annotations
@@ -37,6 +49,7 @@ from typing import Any
 import mujoco
 import mujoco.batch
 import numpy as np
+from gymnasium import logger
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -55,6 +68,9 @@ _INPUT_FIELDS = ("ctrl", "qfrc_applied", "xfrc_applied")
 _FORWARD_ONE_BY_ONE = 2
 _BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
+#: characters of a string in the task state's arrays (a phase name): numpy's fixed-width
+#: strings keep the task logic's selects and comparisons fast; a longer one is refused
+_STRING_WIDTH = 16
 
 
 class BatchedVectorEnv(VectorEnv):
@@ -69,22 +85,34 @@ class BatchedVectorEnv(VectorEnv):
         max_episode_steps: truncate each sub-env's episode after this many steps (the
             registration's limit through ``gym.make_vec``); None for no limit.
         nthread: threads of the batch; None for one per CPU core (at most ``num_envs``).
-        **kwargs: the single env's constructor arguments, for every sub-env.
+        looped: run each sub-env's task logic in its single env (None: only where the
+            task has no batch view).
+        render_mode: ``rgb_array``, ``depth_array`` or ``rgbd_tuple`` (``render()`` gives
+            each sub-env's frame), or None. ``human`` is refused: wrap an ``rgb_array``
+            env in ``gymnasium.wrappers.vector.HumanRendering`` to watch it.
+        **kwargs: the single env's constructor arguments, for every sub-env (``width``,
+            ``height``, ``camera_name``, ``camera_id`` and ``default_camera_config`` set
+            the frames).
     """
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP,
+                "render_modes": ["rgb_array", "depth_array", "rgbd_tuple"]}
 
     def __init__(self, env_class: type, num_envs: int, max_episode_steps: int | None = None,
-                 nthread: int | None = None, looped: bool | None = None, **kwargs):
+                 nthread: int | None = None, looped: bool | None = None,
+                 render_mode: str | None = None, **kwargs):
         check_positive_int("num_envs", num_envs)
         check_positive_int("max_episode_steps", max_episode_steps, allow_none=True)
         check_positive_int("nthread", nthread, allow_none=True)
         if nthread is None:
             nthread = min(int(num_envs), os.cpu_count() or 1)
-        if kwargs.get("render_mode") is not None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
-                f"render_mode={kwargs['render_mode']!r}: a native vector env does not render;"
-                " render one simulation with gym.make (the same seed gives the same episode)")
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got "
+                f"{render_mode!r} (a native vector env renders off screen: wrap an rgb_array"
+                " one in gymnasium.wrappers.vector.HumanRendering to watch it)")
+        self.render_mode = render_mode
+        self._renderer = None  # built at the first render()
         self.num_envs = int(num_envs)
         self.max_episode_steps = max_episode_steps
         #: one single env per sub-env: each does its own resets (and holds its model, which
@@ -165,18 +193,24 @@ class BatchedVectorEnv(VectorEnv):
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict | None = None):
         """Reset every sub-env (or those of ``options["reset_mask"]``); ``seed`` is None,
-        one int (sub-env ``i`` gets ``seed + i``) or one seed per sub-env. The other
-        ``options`` go to every reset sub-env, as the single env's ``reset`` takes them."""
+        one int (sub-env ``i`` gets ``seed + i``, and the vector env's own ``np_random``
+        gets ``seed``) or one seed per sub-env. The other ``options`` go to every reset
+        sub-env, as the single env's ``reset`` takes them.
+
+        Raises (before any state changes): ``TypeError`` for a ``reset_mask`` that is not a
+        numpy array of ``dtype=bool``; ``ValueError`` for one of another shape or without a
+        True (``SyncVectorEnv``'s types and messages), for a list of seeds of another length
+        and for options the single env refuses."""
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if mask is None:
             ids = np.arange(self.num_envs)
         else:
-            ids = np.flatnonzero(check_bool_mask("options['reset_mask']", mask,
-                                                 self.num_envs))
+            ids = np.flatnonzero(check_reset_mask(mask, self.num_envs))
+        integer_seed = isinstance(seed, (int, np.integer)) and not isinstance(seed, bool)
         if seed is None:
             seeds = [None] * self.num_envs
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        elif integer_seed:
             seeds = [int(seed) + i for i in range(self.num_envs)]
         else:
             seeds = list(seed)
@@ -184,6 +218,8 @@ class BatchedVectorEnv(VectorEnv):
                 raise ValueError(f"seed: {len(seeds)} seeds for {self.num_envs} sub-envs")
         for i in ids:  # validate before touching any state
             self.envs[i]._command_from_options(options)
+        if integer_seed:  # np_random and np_random_seed, as Gymnasium's native vector envs
+            super().reset(seed=int(seed))
         first = self._reset_ids(ids, seeds, options or None)
         self._elapsed[ids] = 0
         self._autoreset[ids] = False
@@ -233,6 +269,13 @@ class BatchedVectorEnv(VectorEnv):
 
     # -- step ----------------------------------------------------------------------------
     def step(self, actions):
+        """Step the active sub-envs by one control step each, resetting those whose episode
+        ended in the previous step (NEXT_STEP: see the module docstring).
+
+        Raises (before any state changes): ``TypeError`` for a scalar action, which
+        ``SyncVectorEnv`` cannot iterate over; ``ValueError`` for actions of another shape
+        (too few or too many rows, as ``SyncVectorEnv``), not numbers, NaN or inf;
+        ``RuntimeError`` before the first ``reset``."""
         if not self._started:
             raise RuntimeError("call reset() before step()")
         array, clipped = self._validate(actions)
@@ -323,13 +366,18 @@ class BatchedVectorEnv(VectorEnv):
         return terminated, truncated
 
     def _validate(self, actions) -> tuple[np.ndarray, np.ndarray]:
-        """The actions as float64 ``(num_envs, nu)``, and clipped to [-1, 1]."""
+        """The actions as float64 ``(num_envs, nu)``, and clipped to [-1, 1]. A scalar
+        raises ``TypeError`` (``SyncVectorEnv`` cannot iterate over it), any other bad
+        action ``ValueError`` (too few or too many rows, as ``SyncVectorEnv``)."""
         shape = (self.num_envs, self._nu)
         try:
             array = np.asarray(actions, dtype=np.float64)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"actions must be numeric with shape {shape}: {exc}") from exc
         if array.shape != shape:
+            if array.ndim == 0:
+                raise TypeError(f"actions must be an array of shape {shape}, one row per "
+                                f"sub-env; got the scalar {actions!r}")
             raise ValueError(f"actions have shape {array.shape}, expected {shape}")
         if not np.isfinite(array).all():
             bad = sorted(set(np.flatnonzero(~np.isfinite(array).all(axis=1)).tolist()))
@@ -389,9 +437,7 @@ class BatchedVectorEnv(VectorEnv):
         rows = [info if info else fill for info in infos]
         out: dict[str, Any] = {}
         for key in fill:
-            values = [info[key] for info in rows]
-            out[key] = (np.array(values, dtype=object) if key == "physics_error"
-                        else np.array(values))
+            out[key] = _info_column([info[key] for info in rows])
             out[f"_{key}"] = mask
         return out
 
@@ -415,11 +461,14 @@ class BatchedVectorEnv(VectorEnv):
             for key, value in items:
                 key = prefix + key
                 if type(value) is not np.ndarray or value.shape[:1] != (n,):
-                    info[key] = np.full(n, value)
+                    info[key] = (np.full(n, value) if isinstance(value, (int, float, np.number))
+                                 else _info_column([value] * n))
                 elif value.dtype == np.float64 and value.ndim == 1:
                     info[key] = None  # its row of the copy below, in the keys' order
                     floats.append(value)
                     float_keys.append(key)
+                elif value.dtype.kind == "U":  # strings: objects, as VectorEnv._add_info
+                    info[key] = value.astype(object)
                 else:
                     info[key] = value.copy()
                 info["_" + key] = mask
@@ -428,7 +477,52 @@ class BatchedVectorEnv(VectorEnv):
         info["physics_error"], info["_physics_error"] = errors, mask
         return info
 
+    # -- rendering -----------------------------------------------------------------------
+    def render(self) -> tuple | None:
+        """Each sub-env's frame of ``render_mode``, as a tuple (``SyncVectorEnv``'s form):
+        ``(height, width, 3)`` uint8 images, ``(height, width)`` float32 depth maps, or
+        ``(rgb, depth)`` pairs. A sub-env is drawn at its current state (``mj_forward`` on
+        a copy of it: the batch and the episodes are untouched), through the single env's
+        camera (``camera_name``/``camera_id``, ``default_camera_config``) at its
+        ``width`` x ``height``. The single env draws MuJoCo's kinematics as its last
+        physics step left them, computed before that step's integration: one physics step
+        (``model.opt.timestep``) earlier, so its frame may differ from this one at an edge."""
+        if self.render_mode is None:
+            logger.warn("render() without a render_mode: give one to gym.make_vec, e.g. "
+                        "render_mode='rgb_array'")
+            return None
+        if self._renderer is None:
+            self._renderer = self._make_renderer()
+        elif self._renderer.viewer is not None:
+            # its GL context, which another renderer in this process may have replaced
+            self._renderer.viewer.make_context_current()
+        data, frames = self._render_data, []
+        for i, env in enumerate(self.envs):
+            self.batch.get_data(i, data)
+            mujoco.mj_forward(env.model, data)  # its own model, under domain randomisation
+            frames.append(self._renderer.render(self.render_mode))
+        return tuple(frames)
+
+    def _make_renderer(self):
+        """One off-screen renderer for every sub-env (a copy of the first sub-env's,
+        drawing ``_render_data``, into which ``render`` copies each sub-env in turn)."""
+        from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
+
+        first = self.envs[0].mujoco_renderer
+        self._render_data = mujoco.MjData(self.envs[0].model)
+        renderer = MujocoRenderer(
+            self.envs[0].model, self._render_data, first.default_cam_config, first.width,
+            first.height, first.max_geom, camera_id=first.camera_id,
+            visual_options=first._vopt)
+        # a GL context's first frame differs from its later ones (MuJoCo's renderer): draw
+        # one and drop it, so that every sub-env's frame is drawn alike
+        mujoco.mj_forward(self.envs[0].model, self._render_data)
+        renderer.render(self.render_mode)
+        return renderer
+
     def close_extras(self, **kwargs) -> None:
+        if getattr(self, "_renderer", None) is not None:
+            self._renderer.close()
         # a constructor that raised (a bad argument) left no sub-envs, and Gymnasium's
         # __del__ still closes the env
         for env in getattr(self, "envs", ()):
@@ -453,6 +547,38 @@ def vector_env_class(env_class: type) -> type:
 
 def _nothing() -> None:
     pass
+
+
+def check_reset_mask(mask, num_envs: int) -> np.ndarray:
+    """``options["reset_mask"]`` of ``reset``, checked as ``SyncVectorEnv`` checks it, with
+    its exception types and messages: a numpy array (``TypeError``) of shape
+    ``(num_envs,)`` (``ValueError``), of ``dtype=bool`` (``TypeError``), with a True
+    (``ValueError``)."""
+    if not isinstance(mask, np.ndarray):
+        raise TypeError(f"`options['reset_mask']` must be a numpy array, got {type(mask)}")
+    if mask.shape != (num_envs,):
+        raise ValueError(f"`options['reset_mask']` must have shape `({num_envs},)`, got "
+                         f"{mask.shape}")
+    if mask.dtype != np.bool_:
+        raise TypeError(f"`options['reset_mask']` must have `dtype=np.bool_`, got "
+                        f"{mask.dtype}")
+    if not mask.any():
+        raise ValueError("`options['reset_mask']` must contain a boolean array with at "
+                         f"least one True value, got reset_mask={mask}")
+    return mask
+
+
+def _info_column(values: list) -> np.ndarray:
+    """One info key's values by sub-env as the array ``VectorEnv._add_info`` builds:
+    numbers as a number array, arrays stacked, anything else (strings, None) in an object
+    array (never a fixed-width string array, which would cut a longer string)."""
+    first = values[0]
+    if isinstance(first, (int, float, np.number, np.ndarray)):
+        return np.array(values)
+    column = np.empty(len(values), dtype=object)
+    for i, value in enumerate(values):
+        column[i] = value
+    return column
 
 
 def _rows(value, num_envs: int) -> np.ndarray:
@@ -485,8 +611,18 @@ def stack(values: list) -> Any:
             setattr(out, f.name, stack([getattr(v, f.name) for v in values]))
         return out
     if isinstance(first, str):
-        return np.array(values, dtype="<U16")
+        _check_width(values)
+        return np.array(values, dtype=f"<U{_STRING_WIDTH}")
     return np.array(values)
+
+
+def _check_width(strings) -> None:
+    """``ValueError`` for a string of the task state longer than ``_STRING_WIDTH``, which a
+    fixed-width array would cut."""
+    long = [v for v in strings if len(v) > _STRING_WIDTH]
+    if long:
+        raise ValueError(f"task state strings {long} are longer than {_STRING_WIDTH} "
+                         "characters (hopper_envs.envs.vector._STRING_WIDTH)")
 
 
 def with_rows(container: Any, ids: list[int], values: list) -> Any:
@@ -499,34 +635,45 @@ def with_rows(container: Any, ids: list[int], values: list) -> Any:
 class RowWriter:
     """``with_rows`` for containers of one structure (that of ``example``, from ``stack``):
     the structure is walked once, here, so that each call only copies the leaf arrays and
-    sets their rows (a native vector env sets rows of its task state at every reset)."""
+    sets their rows (a native vector env sets rows of its task state at every reset). A
+    single-env value has the container's structure with scalars (or vectors) for leaves,
+    so the same walk lists its leaves, in the same order."""
 
     def __init__(self, example: Any):
-        #: by leaf, in order: its getter from a single-env value
-        self._getters: list = []
-        self._flatten, self._build = self._plan(example, lambda value: value)
+        self._flatten, self._build = self._plan(example)
+        leaves: list = []
+        self._flatten(example, leaves)
+        #: the leaves that hold strings (their new rows are checked against the width)
+        self._strings = [j for j, leaf in enumerate(leaves)
+                         if isinstance(leaf, np.ndarray) and leaf.dtype.kind == "U"]
 
     def __call__(self, container: Any, ids: list[int], values: list) -> Any:
         leaves: list = []
         self._flatten(container, leaves)
+        rows = []  # by sub-env: its value's leaves
+        for value in values:
+            row: list = []
+            self._flatten(value, row)
+            rows.append(row)
+        for j in self._strings:
+            _check_width([row[j] for row in rows])
         out = []
-        for leaf, get in zip(leaves, self._getters):
+        for j, leaf in enumerate(leaves):
             array = leaf.copy() if type(leaf) is np.ndarray else np.array(leaf)
-            for i, value in zip(ids, values):
-                array[i] = get(value)
+            for i, row in zip(ids, rows):
+                array[i] = row[j]
             out.append(array)
         return self._build(container, iter(out))
 
-    def _plan(self, example: Any, get):
+    def _plan(self, example: Any):
         """``(flatten, build)`` for containers like ``example``: ``flatten(c, out)`` appends
         its leaves to ``out`` and ``build(c, leaves)`` is ``c`` with its leaves taken in
-        turn from the iterator ``leaves``; ``get`` reads this part of a single-env value.
-        Records each leaf's getter, in the same order."""
-        def plans(pairs):  # (name, value, getter) -> (name, flatten, build)
-            return [(name, *self._plan(value, getter)) for name, value, getter in pairs]
+        turn from the iterator ``leaves``."""
+        def plans(pairs):  # (name, value) -> (name, flatten, build)
+            return [(name, *self._plan(value)) for name, value in pairs]
 
         if isinstance(example, dict):
-            parts = plans((k, v, lambda value, k=k: get(value)[k]) for k, v in example.items())
+            parts = plans(example.items())
 
             def flatten_dict(c, out):
                 for k, flatten, _ in parts:
@@ -535,8 +682,7 @@ class RowWriter:
                                                     for k, _, build in parts}
         if isinstance(example, tuple) and hasattr(example, "_fields"):
             cls, fields = type(example), example._fields
-            parts = plans((f, getattr(example, f), lambda value, f=f: getattr(get(value), f))
-                          for f in fields)
+            parts = plans((f, getattr(example, f)) for f in fields)
 
             def flatten_tuple(c, out):
                 for (_, flatten, _), v in zip(parts, c):
@@ -545,8 +691,7 @@ class RowWriter:
                                                           for (_, _, build), v in zip(parts, c)))
         names = _dataclass_fields(type(example))
         if names is not None:
-            parts = plans((n, getattr(example, n), lambda value, n=n: getattr(get(value), n))
-                          for n in names)
+            parts = plans((n, getattr(example, n)) for n in names)
 
             def flatten_dataclass(c, out):
                 for n, flatten, _ in parts:
@@ -559,7 +704,6 @@ class RowWriter:
                     setattr(out, n, build(getattr(c, n), leaves))
                 return out
             return flatten_dataclass, build_dataclass
-        self._getters.append(get)
         return (lambda c, out: out.append(c)), (lambda c, leaves: next(leaves))
 
 
