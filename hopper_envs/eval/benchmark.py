@@ -58,7 +58,7 @@ spread, against env steps and wall-clock seconds (the baseline dashed):
 ![learning curves of the shipped policies](media/learning_curves.png)
 
 ```bash
-python -m eval curves 'hopper_envs/eval/policies/*/*/seed_*' --plot docs/media/learning_curves.png
+hopper-envs eval curves 'hopper_envs/eval/policies/*/*/seed_*' --plot docs/media/learning_curves.png
 ```
 """
 
