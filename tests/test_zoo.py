@@ -17,10 +17,42 @@ from hopper_envs.baselines.residual import BaselineResidual
 from hopper_envs.envs.vertical_hop import VerticalHopEnv
 from hopper_envs.tasks import task
 
+#: where Gymnasium's TimeLimit wrapper is looked up: importing rl_zoo3 puts its own
+#: PatchedTimeLimit (rl_zoo3/gym_patches.py, which adds an info key) there, for the whole
+#: process; these tests keep it, the rest of the suite in the same worker gets Gymnasium's
+_TIME_LIMIT_HOMES = (gym.wrappers, gym.wrappers.common, gym.envs.registration)
+
+
+def _time_limits() -> dict:
+    return {home: getattr(home, "TimeLimit", None) for home in _TIME_LIMIT_HOMES}
+
+
+def _set_time_limits(classes: dict) -> None:
+    for home, cls in classes.items():
+        if cls is None:
+            if hasattr(home, "TimeLimit"):
+                delattr(home, "TimeLimit")
+        else:
+            home.TimeLimit = cls
+
+
+_GYMNASIUM_TIME_LIMIT = _time_limits()
 pytest.importorskip("rl_zoo3")
 from rl_zoo3.exp_manager import ExperimentManager  # noqa: E402
 from rl_zoo3.utils import (  # noqa: E402
     ALGOS, create_test_env, get_saved_hyperparams, get_wrapper_class)
+
+_ZOO_TIME_LIMIT = _time_limits()
+_set_time_limits(_GYMNASIUM_TIME_LIMIT)
+
+
+@pytest.fixture(autouse=True)
+def _zoo_time_limit():
+    """Each test here runs with rl_zoo3's patch, as zoo itself runs."""
+    _set_time_limits(_ZOO_TIME_LIMIT)
+    yield
+    _set_time_limits(_GYMNASIUM_TIME_LIMIT)
+
 
 from hopper_envs.wrappers import ActionRepeat  # noqa: E402
 from hopper_envs.train import zoo  # noqa: E402
