@@ -14,7 +14,7 @@ from hopper_envs import rewards
 from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayout, ObsField,
                                    ScalarCommandMixin, check_nonnegative, check_positive,
                                    check_range)
-from hopper_envs.envs.pushes import PushSchedule
+from hopper_envs.envs.pushes import BatchPushes, PushSchedule
 from hopper_envs.envs.randomization import LinkMassFrictionRandomizer
 from hopper_envs.envs.vector import batch_view, vector_env_class
 from hopper_envs.physics.rabbit import ACTUATED, BatchRabbitPhysics, RabbitPhysics
@@ -304,7 +304,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         bound = {**bound, "xpos": batch.bind("xpos"),
                  "actuator_force": batch.bind("actuator_force")}
         view = batch_view(self, BatchRabbitPhysics(batch.model, bound), bound["time"])
-        view._pushes = _SubEnvPushes(envs, bound["time"], bound["xfrc_applied"],
+        view._pushes = BatchPushes(envs, bound["time"], bound["xfrc_applied"],
                                      self.physics.torso_body)
         view._update_pushes = view._pushes.update
         return view
@@ -426,71 +426,6 @@ BipedWalkHZDVectorEnv = vector_env_class(BipedWalkHZDEnv)
 
 #: ``gym.make_vec("hopper_envs/BipedWalkHZDPerturbed-v0", num_envs=N)``
 BipedWalkHZDPerturbedVectorEnv = vector_env_class(BipedWalkHZDPerturbedEnv)
-
-
-class _SubEnvPushes:
-    """A batch view's pushes: each sub-env's own ``PushSchedule`` (in its single env, on its
-    generator), with the forces written into the batch's ``xfrc_applied``. Their times and
-    forces are held as arrays (``refresh`` re-reads them after resets), so that a step
-    advances only the schedules whose push starts or ends in it, exactly as each single
-    env's ``PushSchedule.update`` would, and a step before the earliest such time (``_due``)
-    changes nothing; ``force`` and ``count`` are their values as arrays."""
-
-    def __init__(self, envs: list, time: np.ndarray, xfrc_applied: np.ndarray, body: int):
-        self._envs, self._time, self._xfrc, self._body = envs, time, xfrc_applied, body
-        self._enabled = envs[0]._pushes.enabled
-        self.refresh()
-
-    def refresh(self, ids: list[int] | None = None) -> None:
-        """Re-read the schedules of the sub-envs ``ids`` (None: every sub-env's)."""
-        if ids is not None:
-            for i in ids:
-                self._read(i)
-                self._xfrc[i, self._body, 0] = self._force[i]
-        else:
-            schedules = [env._pushes for env in self._envs]
-            self._next = np.array([p.next_start for p in schedules], dtype=float)
-            self._end = np.array([p.end for p in schedules], dtype=float)
-            self._force = np.array([p.force for p in schedules], dtype=float)
-            self._count = np.array([p.count for p in schedules])
-            self._xfrc[:, self._body, 0] = self._force
-        self._set_due()
-
-    def _read(self, i: int) -> None:
-        """Copy sub-env ``i``'s schedule into the arrays."""
-        pushes = self._envs[i]._pushes
-        self._next[i], self._end[i] = pushes.next_start, pushes.end
-        self._force[i], self._count[i] = pushes.force, pushes.count
-
-    def _set_due(self) -> None:
-        """The earliest time at which a schedule starts or ends a push: before it, a step
-        changes no schedule and no force."""
-        ending = self._end[self._force != 0.0]
-        self._due = min(float(self._next.min()), float(ending.min()) if len(ending) else np.inf)
-
-    def update(self) -> None:
-        if not self._enabled:  # the forces stay 0
-            return
-        time = self._time
-        if time.max() < self._due:  # no push starts or ends in this step
-            return
-        starts = time >= self._next
-        ends = ~starts & (time >= self._end) & (self._force != 0.0)
-        for i in np.flatnonzero(starts | ends):  # else the schedule does not change
-            env = self._envs[i]
-            pushes = env._pushes
-            pushes.update(env.np_random, float(time[i]), env.data, self._body)
-            self._read(i)
-        self._xfrc[:, self._body, 0] = self._force
-        self._set_due()
-
-    @property
-    def force(self) -> np.ndarray:
-        return self._force.copy()
-
-    @property
-    def count(self) -> np.ndarray:
-        return self._count.copy()
 
 
 # -- episode metrics -----------------------------------------------------------------------
