@@ -84,6 +84,10 @@ class TailedHopperPhysics:
         """Magnitude of the model's gravity (``opt.gravity``, along -z), m/s^2."""
         return self._gravity
 
+    def spring_scale(self) -> float:
+        """The energy apex's spring factor k / (2 m g), 1/m (``energy_apex``)."""
+        return self._spring_scale
+
     # -- structure ---------------------------------------------------------------------
     def has_joint(self, name: str) -> bool:
         """Whether the joint ``name`` is free in this (possibly reduced) model."""
