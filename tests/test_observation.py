@@ -100,7 +100,7 @@ def test_every_env_builds_its_observation_from_its_layout(env_id):
     rng = np.random.default_rng(0)
     for _ in range(30):
         obs, *_ = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
-    np.testing.assert_array_equal(obs, u._get_obs())
+    np.testing.assert_array_equal(obs, u.observe())
     # named entries hold the named quantities
     idx = u.observation_index
     expected = NAMED[env_id.split("/")[1].split("-")[0]](u)

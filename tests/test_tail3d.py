@@ -74,7 +74,7 @@ def _set_attitude(u, quat):
     u.physics.set_body_quat(np.asarray(quat, dtype=float))
     mujoco.mj_forward(u.model, u.data)
     u._update_attitude()
-    return u._get_obs()
+    return u.observe()
 
 
 def test_observation_is_finite_and_continuous_across_the_pi_wrap():
@@ -88,8 +88,8 @@ def test_observation_is_finite_and_continuous_across_the_pi_wrap():
     for axis in ([0, 0, 1], [0, 1, 0], [1, 1, 1]):
         axis = np.asarray(axis) / np.linalg.norm(axis)
         for centre in (math.pi, math.pi / 2):
-            u._target_quat = quat_multiply(quat_from_axis_angle(axis, centre),
-                                           quat_from_axis_angle([1, 0, 0], 0.3))
+            u.task_state.target_quat = quat_multiply(quat_from_axis_angle(axis, centre),
+                                                     quat_from_axis_angle([1, 0, 0], 0.3))
             previous = None
             for angle in np.linspace(centre - 0.05, centre + 0.05, 21):
                 obs = _set_attitude(u, quat_from_axis_angle(axis, angle))
@@ -97,7 +97,7 @@ def test_observation_is_finite_and_continuous_across_the_pi_wrap():
                 if previous is not None:
                     assert np.abs(obs - previous).max() < 0.011  # 5 mrad steps
                 previous = obs
-    u._target_quat = np.array([1.0, 0.0, 0.0, 0.0])
+    u.task_state.target_quat = np.array([1.0, 0.0, 0.0, 0.0])
     errors = []
     for angle in np.linspace(math.pi - 0.05, math.pi + 0.05, 21):
         _set_attitude(u, quat_from_axis_angle([0, 0, 1], angle))

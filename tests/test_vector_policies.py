@@ -183,7 +183,7 @@ def test_a_batched_baseline_is_looped_where_randomisation_changes_its_constants(
     assert hop.make_vector_env(2, **VARIANTS["hopper_envs/ForwardHop-v0"]).unwrapped.looped
     biped = BaselinePolicy("hopper_envs/BipedWalkHZDPerturbed-v0")
     venv = biped.make_vector_env(2)
-    assert venv.unwrapped._per_env_models and not venv.unwrapped.looped
+    assert venv.unwrapped.per_env_models and not venv.unwrapped.looped
 
 
 @pytest.mark.parametrize("env_id, spec", [

@@ -15,19 +15,19 @@
 * the observation's layout: a task declares its named fields once
   (``observation_layout``, an :class:`ObservationLayout`), which gives
   ``observation_structure`` (field name -> size, Gymnasium v5's meaning),
-  ``observation_index`` (entry name -> index) and the builder ``_get_obs`` fills by name;
+  ``observation_index`` (entry name -> index) and the builder ``observe`` fills by name;
 * Gymnasium's MuJoCo surface: ``init_qpos``/``init_qvel`` (the start keyframe),
   ``camera_id`` or ``camera_name``, and the render modes ``human``, ``rgb_array``,
   ``depth_array`` and ``rgbd_tuple``.
 
-Subclasses implement ``_get_obs``, ``_reward_terms``, ``_is_terminated``, ``_task_info``,
-``_sample_command``/``_command_from_options`` and the task bookkeeping hooks
-(``_setup_task`` once after the model is loaded, ``_init_task`` at every reset).
+Subclasses implement the task protocol (``hopper_envs.envs.task``): the hooks
+``setup_task``, ``init_task``, ``update_task``, ``observe``, ``reward_terms``,
+``is_terminated``, ``task_info``, ``sample_command`` and ``command_from_options``, and one
+``TaskState`` dataclass, the episode state that snapshots, pickling and vector envs move.
 """
 
 from __future__ import annotations
 
-import copy
 import keyword
 import math
 from typing import Any, NamedTuple
@@ -38,6 +38,7 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
 from hopper_envs._assets import load_model, model_path
+from hopper_envs.envs.task import Task
 from hopper_envs.ops import SCALAR
 
 DEFAULT_SIZE = 480
@@ -124,7 +125,7 @@ class ObservationLayout:
         return f"ObservationLayout({', '.join(f.name for f in self.fields)})"
 
 
-class HopperEnvBase(MujocoEnv):
+class HopperEnvBase(Task, MujocoEnv):
     """Base class: see the module docstring. Not registered by itself."""
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array", "rgbd_tuple"]}
@@ -211,12 +212,12 @@ class HopperEnvBase(MujocoEnv):
         self._action_shape = (self.model.nu,)
         self._last_action = (0.0,) * self.model.nu
         self._start_key = self.model.key(self.start_keyframe).id
-        self._setup_task()
-        self._init_task()
+        self.setup_task()
+        self.init_task()
         #: the state an episode starts from before its noise (Gymnasium's ``init_qpos`` and
         #: ``init_qvel``): with ``reset_noise_scale=0`` a reset starts exactly there
         self.init_qpos, self.init_qvel = self._start_state()
-        self._obs = self._get_obs()
+        self._obs = self.observe()
         if self._obs.shape != (len(self.observation_layout),):
             raise RuntimeError(
                 f"{type(self).__name__}: observation of shape {self._obs.shape}, its layout "
@@ -288,12 +289,12 @@ class HopperEnvBase(MujocoEnv):
         error = None if self.data.time >= t0 + self._min_advance else self._divergence()
         if error is None and t0 < self._min_advance and self._bad_state_warnings() != n_bad:
             error = self._divergence()  # diverged in the first physics step after t = 0
-        self._update_task()
-        observation = self._get_obs() if error is None else self._obs.copy()
-        terms = self._reward_terms(clipped, healthy=error is None)
+        self.update_task()
+        observation = self.observe() if error is None else self._obs.copy()
+        terms = self.reward_terms(clipped, healthy=error is None)
         reward = sum(terms.values())
-        terminated = error is not None or self._is_terminated()
-        info = self._task_info()
+        terminated = error is not None or self.is_terminated()
+        info = self.task_info()
         info.update(zip(self._reward_keys, terms.values()))
         info["physics_error"] = error
         self._obs = observation
@@ -338,124 +339,37 @@ class HopperEnvBase(MujocoEnv):
 
     # -- reset ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        self._reset_state(seed, options)
-        self._obs = self._get_obs()
-        info = self._task_info()
+        self.reset_state(seed, options)
+        self._obs = self.observe()
+        info = self.task_info()
         info.update((key, 0.0) for key in self._reward_keys)
         info["physics_error"] = None
         if self.render_mode == "human":
             self.render()
         return self._obs, info
 
-    def _reset_state(self, seed: int | None, options: dict | None) -> None:
+    def reset_state(self, seed: int | None, options: dict | None) -> None:
         """Everything of ``reset`` but its observation and info: the generator, the
         keyframe, the command, the randomised model, the noise and the task state. (A
         native vector env resets its sub-envs' simulations with it, and reads their
         observations and infos from its batch.)"""
-        command = self._command_from_options(options)  # validated before touching state
+        command = self.command_from_options(options)  # validated before touching state
         super(MujocoEnv, self).reset(seed=seed)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self._start_key)
         if command is None:
-            command = self._sample_command()
-        self._randomize_dynamics()
-        self._apply_reset_noise()
+            command = self.sample_command()
+        self.randomize_dynamics()
+        self.apply_reset_noise()
         mujoco.mj_forward(self.model, self.data)
         self._last_action = (0.0,) * self.model.nu
-        self._init_task(command)
+        self.init_task(command)
 
-    def _randomize_dynamics(self) -> None:
-        """Draw the episode's model parameters (tasks with domain randomisation)."""
-
-    def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
-        """A copy of this env that runs its task methods on the arrays of ``batch`` (its
-        ``bound`` state fields), beside the sub-envs' single envs ``envs`` (see
-        ``hopper_envs.envs.vector``); a task without one gets the looped vector env."""
-        raise NotImplementedError
-
-    def _randomizes_model(self) -> bool:
-        """Whether resets change this env's model (domain randomisation is on)."""
-        randomizer = getattr(self, "_randomizer", None)
-        return randomizer is not None and randomizer.enabled
-
-    def _apply_reset_noise(self) -> None:
+    def apply_reset_noise(self) -> None:
+        """The start state's noise: uniform in ``[-reset_noise_scale, reset_noise_scale]`` on
+        every qpos and qvel entry (a task with another start overrides it)."""
         s = self._reset_noise_scale
         self.data.qpos[:] += self.np_random.uniform(-s, s, size=self.model.nq)
         self.data.qvel[:] += self.np_random.uniform(-s, s, size=self.model.nv)
-
-    # -- snapshots and pickling ----------------------------------------------------------
-    def snapshot(self) -> dict[str, Any]:
-        """The env's episode state now: the physics (MuJoCo's integration state and the
-        sensors), the random generator and the task state. ``restore(snapshot)`` on this
-        env puts it back, and the episode then goes on bit for bit as it did from here
-        (a planner rolls out from one state many times, as ``train.corrector`` does)."""
-        spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        physics = np.empty(mujoco.mj_stateSize(self.model, spec))
-        mujoco.mj_getState(self.model, self.data, physics, spec)
-        rng = None if self._np_random is None else self._np_random.bit_generator.state
-        return {"physics": physics, "sensordata": self.data.sensordata.copy(),
-                "np_random": rng, "np_random_seed": self._np_random_seed,
-                "task": copy.deepcopy(self._task_state())}
-
-    def restore(self, snapshot: dict[str, Any]) -> None:
-        """Return to a ``snapshot`` of this env (of the same model: a domain-randomised
-        episode's model is not in it)."""
-        spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        mujoco.mj_setState(self.model, self.data, snapshot["physics"], spec)
-        mujoco.mj_forward(self.model, self.data)
-        self.data.sensordata[:] = snapshot["sensordata"]
-        if snapshot["np_random"] is not None:
-            generator = np.random.Generator(np.random.PCG64())
-            generator.bit_generator.state = snapshot["np_random"]
-            self._np_random = generator
-            self._np_random_seed = snapshot["np_random_seed"]
-        self._restore_task_state(copy.deepcopy(snapshot["task"]))
-
-    def __getstate__(self) -> dict[str, Any]:
-        return {"init_kwargs": self._init_kwargs, **self.snapshot()}
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(**state["init_kwargs"])
-        self.restore(state)
-
-    # -- task hooks ----------------------------------------------------------------------
-    reward_term_names: tuple[str, ...] = ()
-
-    def _setup_task(self) -> None:
-        """Build the task's helpers (physics accessors, randomisers, cached constants):
-        called once, after the model is loaded and before the first ``_init_task``."""
-        raise NotImplementedError
-
-    def _init_task(self, command: dict[str, float] | None = None) -> None:
-        """Start the task's bookkeeping from the current state (every reset, and once at
-        construction with ``command=None``)."""
-        raise NotImplementedError
-
-    def _task_state(self) -> Any:
-        raise NotImplementedError
-
-    def _restore_task_state(self, state: Any) -> None:
-        raise NotImplementedError
-
-    def _update_task(self) -> None:
-        raise NotImplementedError
-
-    def _get_obs(self) -> np.ndarray:
-        raise NotImplementedError
-
-    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        raise NotImplementedError
-
-    def _is_terminated(self) -> bool:
-        raise NotImplementedError
-
-    def _task_info(self) -> dict[str, Any]:
-        raise NotImplementedError
-
-    def _sample_command(self) -> dict[str, float]:
-        raise NotImplementedError
-
-    def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
-        raise NotImplementedError
 
 
 class ScalarCommandMixin:
@@ -484,13 +398,13 @@ class ScalarCommandMixin:
         low, high = self._command_range
         return {self.command_name: low + float(fraction) * (high - low)}
 
-    def _sample_command(self) -> dict[str, float]:
+    def sample_command(self) -> dict[str, float]:
         if not self.command_name:
             return {}
         low, high = self._command_range
         return {self.command_name: float(self.np_random.uniform(low, high))}
 
-    def _command_from_options(self, options: dict | None) -> dict[str, float] | None:
+    def command_from_options(self, options: dict | None) -> dict[str, float] | None:
         accepted = [self.command_name] if self.command_name else []
         options = check_reset_options(options, accepted)
         if not accepted or self.command_name not in options:

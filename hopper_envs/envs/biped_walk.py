@@ -16,7 +16,8 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayou
                                    check_range)
 from hopper_envs.envs.pushes import BatchPushes, PushSchedule
 from hopper_envs.envs.randomization import LinkMassFrictionRandomizer
-from hopper_envs.envs.vector import batch_view, vector_env_class
+from hopper_envs.envs.task import TaskState
+from hopper_envs.envs.vector import batch_copy, vector_env_class
 from hopper_envs.physics.rabbit import ACTUATED, BatchRabbitPhysics, RabbitPhysics
 
 _DEFAULT_XML = "rabbit/scene.xml"
@@ -34,6 +35,47 @@ _OBSERVATION = ObservationLayout(
     ("hip_x_velocity", "m/s"), ("hip_z_velocity", "m/s"), ("stance_leg", "0/1"),
     ("phase", "1"), ("forward_velocity_filtered", "m/s"), ("target_speed", "m/s"),
 )
+
+
+@dataclasses.dataclass
+class BipedWalkState(TaskState):
+    """The episode state of ``BipedWalkHZD-v0`` (``BipedWalkHZDEnv.task_state``). The push
+    schedule is not in it: it stays with each single env, on its generator (a snapshot
+    keeps it through ``snapshot_extra``).
+
+    Gait (advanced every step):
+        stance: the stance leg, 0 (leg 1) or 1 (leg 2).
+        step_count: stance switches since the reset.
+        last_step_time: the time of the latest switch (the reset's before the first), s.
+        speed_average: the hip's forward velocity filtered over ``speed_filter_time``, m/s.
+
+    Episode constants (from the episode's model; the draw is re-applied by a restore):
+        total_mass: the robot's mass, kg.
+        dr_draw: the dynamics draw (``LinkMassFrictionRandomizer.draw``).
+        dr_info: its physical values, the ``info["dr_*"]`` entries.
+
+    Per-step quantities (from the physics after each step, shared by the observation,
+    reward, termination and info; the defaults are placeholders until ``init_task``
+    computes them):
+        phase: the stance leg's normalised phase.
+        pitch: the torso pitch, rad.
+        hip_height: the hip height above the floor, m.
+        fallen: ``is_fallen()``.
+        stalled: ``is_stalled()``.
+    """
+
+    stance: int
+    step_count: int
+    last_step_time: float
+    speed_average: float
+    total_mass: float
+    dr_draw: dict[str, float]
+    dr_info: dict[str, float]
+    phase: float = 0.0
+    pitch: float = 0.0
+    hip_height: float = 0.0
+    fallen: bool = False
+    stalled: bool = False
 
 
 class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
@@ -226,70 +268,56 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     @property
     def stance_leg(self) -> int:
         """The stance leg: 0 (leg 1) or 1 (leg 2)."""
-        return self._stance
+        return self.task_state.stance
 
     # -- task state ----------------------------------------------------------------------
-    def _setup_task(self) -> None:
+    def setup_task(self) -> None:
         self.physics = RabbitPhysics(self.model, self.data)
         self._randomizer = LinkMassFrictionRandomizer(
             self.model, _LINKS, ("foot1", "foot2", "floor"), self._mass_scale, self._friction)
+        #: the draw the model has now (nominal until a reset draws one)
         self._dr_draw = self._randomizer.draw_nominal()
-        self._dr_info = self._randomizer.info(self._dr_draw)
         # the speed filter's blend per control step
         self._speed_blend = min(1.0, self.dt / self._speed_filter_time)
         self._gravity = self.physics.gravity()
 
-    def _init_task(self, command: dict[str, float] | None = None) -> None:
+    def init_task(self, command: dict[str, float] | None = None) -> None:
         if command is None:
             command = {self.command_name: float(np.mean(self._command_range))}
-        self.command = dict(command)
-        self._stance = 0
-        self._step_count = 0
-        self._last_step_time = self.data.time
-        self._speed_average = self.physics.hip_velocity()[0]
+        time = self.data.time
+        speed = self.physics.hip_velocity()[0]
         self.data.xfrc_applied[:] = 0.0
-        self._pushes.reset(self.np_random, self.data.time)
-        self._total_mass = self.physics.total_mass()
+        self._pushes.reset(self.np_random, time)
+        self.task_state = BipedWalkState(
+            command=dict(command), stance=0, step_count=0, last_step_time=time,
+            speed_average=speed, total_mass=self.physics.total_mass(),
+            dr_draw=self._dr_draw, dr_info=self._randomizer.info(self._dr_draw))
         self._refresh()
 
-    def _randomize_dynamics(self) -> None:
+    def randomize_dynamics(self) -> None:
         if self._randomizer.enabled:
             self._dr_draw = self._randomizer.draw(self.np_random)
             self._randomizer.apply(self.data, self._dr_draw)
-            self._dr_info = self._randomizer.info(self._dr_draw)
 
-    def _task_state(self) -> dict[str, Any]:
-        return {"command": self.command, "stance": self._stance, "steps": self._step_count,
-                "last_step_time": self._last_step_time,
-                "speed_average": self._speed_average, "pushes": self._pushes,
-                "dr_draw": self._dr_draw, "obs": self._obs, "last_action": self._last_action,
-                "xfrc": self.data.xfrc_applied.copy()}
+    def snapshot_extra(self) -> dict[str, Any]:
+        return {"pushes": self._pushes}
 
-    def _restore_task_state(self, state: dict[str, Any]) -> None:
-        self.command = dict(state["command"])
-        self._stance, self._step_count = state["stance"], state["steps"]
-        self._last_step_time = state["last_step_time"]
-        self._speed_average = state["speed_average"]
-        self._pushes = dataclasses.replace(state["pushes"])
-        self._dr_draw = dict(state["dr_draw"])
+    def after_restore(self, extra: dict[str, Any]) -> None:
+        self._pushes = extra["pushes"]
+        self._dr_draw = self.task_state.dr_draw
         if self._randomizer.enabled:
             self._randomizer.apply(self.data, self._dr_draw)
-        self._dr_info = self._randomizer.info(self._dr_draw)
-        self._total_mass = self.physics.total_mass()
-        self.data.xfrc_applied[:] = state["xfrc"]
         self._refresh()
-        self._obs = state["obs"].copy()
-        self._last_action = tuple(state["last_action"])
 
-    def _update_task(self) -> None:
-        p, ops = self.physics, self._ops
-        swing = 1 - self._stance
-        phase = self._phase_of(self._stance)
+    def update_task(self) -> None:
+        p, ops, s = self.physics, self._ops, self.task_state
+        swing = 1 - s.stance
+        phase = self._phase_of(s.stance)
         switch = p.foot_touch(swing) & (phase > _STANCE_SWITCH_PHASE)
-        self._stance = ops.where(switch, swing, self._stance)
-        self._step_count = self._step_count + switch
-        self._last_step_time = ops.where(switch, self.data.time, self._last_step_time)
-        self._speed_average += self._speed_blend * (p.hip_velocity()[0] - self._speed_average)
+        s.stance = ops.where(switch, swing, s.stance)
+        s.step_count = s.step_count + switch
+        s.last_step_time = ops.where(switch, self.data.time, s.last_step_time)
+        s.speed_average += self._speed_blend * (p.hip_velocity()[0] - s.speed_average)
         self._update_pushes()
         # the phase is the new stance leg's after a switch (in any sub-env: then all anew)
         self._refresh(None if ops.any(switch) else phase)
@@ -300,30 +328,17 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         self._pushes.update(self.np_random, self.data.time, self.data, self.physics.torso_body)
 
     # -- batch (hopper_envs.envs.vector) -------------------------------------------------
-    def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
+    def batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
         bound = {**bound, "xpos": batch.bind("xpos"),
                  "actuator_force": batch.bind("actuator_force")}
-        view = batch_view(self, BatchRabbitPhysics(batch.model, bound), bound["time"])
+        view = batch_copy(self, BatchRabbitPhysics(batch.model, bound), bound["time"])
         view._pushes = BatchPushes(envs, bound["time"], bound["xfrc_applied"],
                                      self.physics.torso_body)
         view._update_pushes = view._pushes.update
         return view
 
-    def _batch_state(self) -> dict[str, Any]:
-        """The task state a vector env holds as arrays (the push schedules stay with the
-        sub-envs' single envs)."""
-        return {"command": self.command, "_stance": self._stance,
-                "_step_count": self._step_count, "_last_step_time": self._last_step_time,
-                "_speed_average": self._speed_average, "_total_mass": self._total_mass,
-                "_dr_info": self._dr_info, "_phase": self._phase, "_pitch": self._pitch,
-                "_hip_height": self._hip_height, "_fallen": self._fallen,
-                "_stalled": self._stalled}
-
-    def _set_batch_state(self, state: dict[str, Any], ids: list[int] | None = None) -> None:
-        """Hold ``state`` (``_batch_state``'s structure, as arrays) on a batch view; ``ids``
-        are the sub-envs that changed (None: all), whose push schedules restarted."""
-        self.__dict__.update(state)
-        self._pushes.refresh(ids)
+    def after_batch_rows(self, ids: list[int] | None) -> None:
+        self._pushes.refresh(ids)  # the push schedules of the sub-envs that reset
 
     def _phase_of(self, stance: int) -> float:
         """The normalised phase with leg ``stance`` in stance (see the observation)."""
@@ -335,73 +350,74 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     def _refresh(self, phase=None) -> None:
         """Per-step quantities shared by the observation, reward, termination and info
         (``phase``: the stance leg's phase when the caller has it, else computed)."""
-        p = self.physics
-        self._phase = self._phase_of(self._stance) if phase is None else phase
-        self._pitch = p.torso_pitch()
-        self._hip_height = p.hip_height()
+        p, s = self.physics, self.task_state
+        s.phase = self._phase_of(s.stance) if phase is None else phase
+        s.pitch = p.torso_pitch()
+        s.hip_height = p.hip_height()
         knees_low = p.lowest_knee_height() < _KNEE_FALL_HEIGHT
-        self._fallen = ((self._hip_height < self._fall_height)
-                        | (abs(self._pitch) > self._fall_pitch) | knees_low)
-        self._stalled = self.data.time - self._last_step_time > self._stall_time
+        s.fallen = ((s.hip_height < self._fall_height)
+                    | (abs(s.pitch) > self._fall_pitch) | knees_low)
+        s.stalled = self.data.time - s.last_step_time > self._stall_time
 
     # -- observation, reward, termination ------------------------------------------------
-    def _get_obs(self) -> np.ndarray:
-        p = self.physics
+    def observe(self) -> np.ndarray:
+        p, s = self.physics, self.task_state
         vx, vz = p.hip_velocity()
         return _OBSERVATION.build(
             joint_angles=p.joint_angles(), joint_rates=p.joint_rates(),
-            torso_pitch=self._pitch, torso_pitch_rate=p.torso_pitch_rate(),
-            hip_height=self._hip_height,
-            hip_x_velocity=vx, hip_z_velocity=vz, stance_leg=self._stance * 1.0,
-            phase=self._phase, forward_velocity_filtered=self._speed_average,
-            target_speed=self.command["target_speed"])
+            torso_pitch=s.pitch, torso_pitch_rate=p.torso_pitch_rate(),
+            hip_height=s.hip_height,
+            hip_x_velocity=vx, hip_z_velocity=vz, stance_leg=s.stance * 1.0,
+            phase=s.phase, forward_velocity_filtered=s.speed_average,
+            target_speed=s.command["target_speed"])
 
     def is_fallen(self) -> bool:
         """Hip below ``fall_height``, torso pitch beyond ``fall_pitch`` or a knee at the
         floor (as of the latest step)."""
-        return self._fallen
+        return self.task_state.fallen
 
     def is_stalled(self) -> bool:
         """No step for ``stall_time`` s (as of the latest step)."""
-        return self._stalled
+        return self.task_state.stalled
 
-    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        ops, w = self._ops, self._weights
-        healthy = healthy & ((self._fallen | self._stalled) ^ True)
-        error = self._speed_average - self.command["target_speed"]
+    def reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        ops, w, s = self._ops, self._weights, self.task_state
+        healthy = healthy & ((s.fallen | s.stalled) ^ True)
+        error = s.speed_average - s.command["target_speed"]
         return {
             "speed": w["speed"] * rewards.gaussian_tracking(error, self._speed_tolerance, ops),
-            "upright": w["upright"] * rewards.gaussian_tracking(self._pitch,
+            "upright": w["upright"] * rewards.gaussian_tracking(s.pitch,
                                                                 self._pitch_tolerance, ops),
             "torque": -w["torque"] * rewards.cost_ctrl(action),
             "alive": w["alive"] * rewards.reward_alive(healthy),
             "fall": -w["fall"] * ((healthy ^ True) * 1.0),
         }
 
-    def _is_terminated(self) -> bool:
-        return self._fallen | self._stalled
+    def is_terminated(self) -> bool:
+        s = self.task_state
+        return s.fallen | s.stalled
 
-    def _task_info(self) -> dict[str, Any]:
-        p = self.physics
+    def task_info(self) -> dict[str, Any]:
+        p, s = self.physics, self.task_state
         return {
-            "stance_leg": self._stance,
-            "step_count": self._step_count,
-            "phase": self._phase,
+            "stance_leg": s.stance,
+            "step_count": s.step_count,
+            "phase": s.phase,
             "x_position": p.hip_x(),
             "forward_speed": p.hip_velocity()[0],
-            "forward_speed_filtered": self._speed_average,
-            "torso_pitch": self._pitch,
-            "hip_height": self._hip_height,
+            "forward_speed_filtered": s.speed_average,
+            "torso_pitch": s.pitch,
+            "hip_height": s.hip_height,
             "joint_power": p.joint_power(),
-            "total_mass": self._total_mass,
+            "total_mass": s.total_mass,
             "gravity": self._gravity,
-            "target_speed": self.command["target_speed"],
-            "fallen": self._fallen,
-            "stalled": self._stalled,
+            "target_speed": s.command["target_speed"],
+            "fallen": s.fallen,
+            "stalled": s.stalled,
             "time": self.data.time,
             "push_force": self._pushes.force,
             "push_count": self._pushes.count,
-            **self._dr_info,
+            **s.dr_info,
         }
 
 

@@ -3,6 +3,7 @@ upright; and the task's episode metrics."""
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -11,8 +12,9 @@ from hopper_envs import rewards
 from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonnegative,
                                    check_positive, check_range)
 from hopper_envs.envs.randomization import DynamicsRandomizer, DynamicsRanges
-from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
+from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv, TailedHopperState
 from hopper_envs.envs.vector import vector_env_class
+from hopper_envs.physics.tailed_hopper import PlanarState
 
 _OBSERVATION = ObservationLayout(
     ("torso_height", "m"), ("forward_velocity_filtered", "m/s"), ("torso_z_velocity", "m/s"),
@@ -21,6 +23,28 @@ _OBSERVATION = ObservationLayout(
     ("tail_angle", "rad"), ("tail_rate", "rad/s"), ("foot_contact", "0/1"),
     ("stance_duration", "s"), ("target_speed", "m/s"),
 )
+
+
+@dataclasses.dataclass
+class ForwardHopState(TailedHopperState):
+    """``TailedHopperState`` with the planar motion and the dynamics draw of
+    ``ForwardHop-v0`` (the defaults are placeholders that ``init_task`` replaces).
+
+    Planar motion (every step):
+        planar: the step's planar state (``physics.planar_state()``).
+        speed_average: the forward velocity filtered over ``speed_filter_time``, m/s.
+        fallen: ``is_fallen()`` as of the step.
+
+    Domain randomisation (the episode's draw, re-applied to the model by a restore):
+        dr_draw: the drawn factors and friction (``DynamicsRandomizer.draw``).
+        dr_info: their physical values, the ``info["dr_*"]`` entries.
+    """
+
+    planar: PlanarState | None = None
+    speed_average: float = 0.0
+    fallen: bool = False
+    dr_draw: dict[str, float] = dataclasses.field(default_factory=dict)
+    dr_info: dict[str, float] = dataclasses.field(default_factory=dict)
 
 
 class ForwardHopEnv(TailedHopperEnv):
@@ -143,6 +167,7 @@ class ForwardHopEnv(TailedHopperEnv):
     command_name = "target_speed"
     reward_term_names = ("speed", "upright", "alive", "ctrl", "fall")
     observation_layout = _OBSERVATION
+    state_type = ForwardHopState
 
     def __init__(
         self,
@@ -210,111 +235,100 @@ class ForwardHopEnv(TailedHopperEnv):
         return self.command["target_speed"]
 
     # -- task state ----------------------------------------------------------------------
-    def _setup_task(self) -> None:
-        super()._setup_task()
+    def setup_task(self) -> None:
+        super().setup_task()
         self._randomizer = DynamicsRandomizer(self.model, self._dr_ranges)
+        #: the draw the model has now (nominal until a reset draws one)
         self._dr_draw = self._randomizer.draw_nominal()
-        self._dr_info = self._randomizer.info(self._dr_draw)
         # the speed filter's blend per control step
         self._speed_blend = min(1.0, self.dt / self._speed_filter_time)
 
-    def _init_task(self, command: dict[str, float] | None = None) -> None:
-        super()._init_task(command)
-        self._speed_average = self.physics.torso_x_velocity()
+    def init_task(self, command: dict[str, float] | None = None) -> None:
+        super().init_task(command)
+        s = self.task_state
+        s.dr_draw, s.dr_info = self._dr_draw, self._randomizer.info(self._dr_draw)
+        s.speed_average = self.physics.torso_x_velocity()
         self._update_planar()
 
-    def _randomize_dynamics(self) -> None:
+    def randomize_dynamics(self) -> None:
         if self._randomizer.enabled:
             self._dr_draw = self._randomizer.draw(self.np_random)
             self._randomizer.apply(self.data, self._dr_draw)
-            self._dr_info = self._randomizer.info(self._dr_draw)
             self.physics.refresh_constants()
 
-    def _task_state(self) -> dict[str, Any]:
-        return {**super()._task_state(), "planar": self._planar, "dr_draw": self._dr_draw,
-                "speed_average": self._speed_average, "fallen": self._fallen}
-
-    def _restore_task_state(self, state: dict[str, Any]) -> None:
-        super()._restore_task_state(state)
-        self._planar = state["planar"]
-        self._speed_average = state["speed_average"]
-        self._fallen = state["fallen"]
-        self._dr_draw = dict(state["dr_draw"])
+    def after_restore(self, extra: dict[str, Any]) -> None:
+        self._dr_draw = self.task_state.dr_draw
         if self._randomizer.enabled:
             self._randomizer.apply(self.data, self._dr_draw)
             self.physics.refresh_constants()
-            self._refresh_nominal_stance()
-        self._dr_info = self._randomizer.info(self._dr_draw)
 
-    def _batch_state(self) -> dict[str, Any]:
-        return {**super()._batch_state(), "_planar": self._planar,
-                "_speed_average": self._speed_average, "_fallen": self._fallen,
-                "_dr_info": self._dr_info}
-
-    def _update_task(self) -> None:
-        super()._update_task()
+    def update_task(self) -> None:
+        super().update_task()
         self._update_planar()
 
     def _update_planar(self) -> None:
-        planar = self._planar = self.physics.planar_state()
-        self._speed_average += self._speed_blend * (planar.torso_x_velocity
-                                                    - self._speed_average)
-        self._fallen = self._check_fallen()
+        s = self.task_state
+        planar = s.planar = self.physics.planar_state()
+        s.speed_average += self._speed_blend * (planar.torso_x_velocity - s.speed_average)
+        s.fallen = self._check_fallen()
 
     # -- observation, reward, termination ------------------------------------------------
-    def _get_obs(self) -> np.ndarray:
-        s, planar = self._hop, self._planar
+    def observe(self) -> np.ndarray:
+        state = self.task_state
+        s, planar = state.hop, state.planar
         return _OBSERVATION.build(
-            torso_height=s.torso_height, forward_velocity_filtered=self._speed_average,
+            torso_height=s.torso_height, forward_velocity_filtered=state.speed_average,
             torso_z_velocity=s.torso_z_velocity, body_pitch=planar.body_pitch,
             body_pitch_rate=planar.body_pitch_rate, hip_angle=planar.hip_angle,
             hip_rate=planar.hip_rate, leg_deflection=s.leg_deflection, leg_rate=s.leg_rate,
             tail_angle=s.tail_angle, tail_rate=s.tail_rate,
             foot_contact=s.foot_contact * 1.0,
-            stance_duration=self.stance_estimate, target_speed=self.command["target_speed"])
+            stance_duration=self.stance_estimate, target_speed=state.command["target_speed"])
 
     def is_fallen(self) -> bool:
         """Body pitch beyond ``fall_pitch``, torso on the floor, or torso too low (as of the
         latest step)."""
-        return self._fallen
+        return self.task_state.fallen
 
     def _check_fallen(self) -> bool:
-        return ((abs(self._planar.body_pitch) > self._fall_pitch)
-                | (self._hop.torso_height < -self._fall_height)
+        s = self.task_state
+        return ((abs(s.planar.body_pitch) > self._fall_pitch)
+                | (s.hop.torso_height < -self._fall_height)
                 | self.physics.torso_touches_ground())
 
-    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        ops, w = self._ops, self._weights
+    def reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        ops, w, s = self._ops, self._weights, self.task_state
         healthy = healthy & (self.is_fallen() ^ True)
-        speed_error = self._speed_average - self.command["target_speed"]
+        speed_error = s.speed_average - s.command["target_speed"]
         return {
             "speed": w["speed"] * rewards.gaussian_tracking(speed_error, self._speed_tolerance,
                                                             ops),
-            "upright": w["upright"] * rewards.gaussian_tracking(self._planar.body_pitch,
+            "upright": w["upright"] * rewards.gaussian_tracking(s.planar.body_pitch,
                                                                 self._pitch_tolerance, ops),
             "alive": w["alive"] * rewards.reward_alive(healthy),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
             "fall": -w["fall"] * (self.is_fallen() * 1.0),
         }
 
-    def _is_terminated(self) -> bool:
+    def is_terminated(self) -> bool:
         return self.is_fallen()
 
-    def _task_info(self) -> dict[str, Any]:
-        hops, planar = self._hops, self._planar
+    def task_info(self) -> dict[str, Any]:
+        s = self.task_state
+        hops, planar = s.hops, s.planar
         return {
             "phase": hops.phase,
             "hop_count": hops.hop_count,
             "stance_duration": self.stance_estimate,
             "x_position": self.physics.torso_x(),
             "forward_speed": planar.torso_x_velocity,
-            "forward_speed_filtered": self._speed_average,
+            "forward_speed_filtered": s.speed_average,
             "body_pitch": planar.body_pitch,
-            "target_speed": self.command["target_speed"],
+            "target_speed": s.command["target_speed"],
             "fallen": self.is_fallen(),
             "last_apex_height": self._ops.where(hops.hop_count > 0, hops.last_apex, 0.0),
             "time": self.data.time,
-            **self._dr_info,
+            **s.dr_info,
         }
 
 

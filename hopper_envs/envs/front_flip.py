@@ -13,8 +13,9 @@ from hopper_envs import rewards
 from hopper_envs.envs.base import (DEFAULT_SIZE, ObservationLayout, check_nonnegative,
                                    check_positive)
 from hopper_envs.envs.flip_tracker import UPRIGHT, FlipTracker, upright_error
-from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
+from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv, TailedHopperState
 from hopper_envs.envs.vector import vector_env_class
+from hopper_envs.physics.tailed_hopper import PlanarState
 
 _OBSERVATION = ObservationLayout(
     ("torso_height", "m"), ("forward_velocity", "m/s"), ("torso_z_velocity", "m/s"),
@@ -25,6 +26,26 @@ _OBSERVATION = ObservationLayout(
     ("flip_angle", "rad"), ("apex_estimate", "m"), ("landed_upright", "0/1"),
     ("hops_after_landing", "1"),
 )
+
+
+@dataclasses.dataclass
+class FrontFlipState(TailedHopperState):
+    """``TailedHopperState`` with the flip of ``FrontFlip-v0`` (the defaults are
+    placeholders that ``init_task`` replaces).
+
+    Flip (every step):
+        planar: the step's planar state (``physics.planar_state()``).
+        flip: the flip tracker: rotation per flight, landing, hops after the landing.
+        gained: the step's increase of the flip progress, rad (the rotation reward).
+        upright_error: the body pitch from the nearest upright attitude, rad.
+        fallen: ``is_fallen()`` as of the step.
+    """
+
+    planar: PlanarState | None = None
+    flip: FlipTracker | None = None
+    gained: float = 0.0
+    upright_error: float = 0.0
+    fallen: bool = False
 
 
 class FrontFlipEnv(TailedHopperEnv):
@@ -163,6 +184,7 @@ class FrontFlipEnv(TailedHopperEnv):
     command_name = None
     reward_term_names = ("rotation", "landing", "hops", "alive", "ctrl", "fall")
     observation_layout = _OBSERVATION
+    state_type = FrontFlipState
 
     def __init__(
         self,
@@ -204,12 +226,12 @@ class FrontFlipEnv(TailedHopperEnv):
         )
 
     # -- task state ----------------------------------------------------------------------
-    def _init_task(self, command: dict[str, float] | None = None) -> None:
-        super()._init_task(command)
-        p = self.physics
-        self._flip = FlipTracker(landing_tolerance=self._landing_tolerance)
-        self._flip.start(p.body_pitch(), not p.foot_in_contact())
-        self._gained = 0.0
+    def init_task(self, command: dict[str, float] | None = None) -> None:
+        super().init_task(command)
+        p, s = self.physics, self.task_state
+        s.flip = FlipTracker(landing_tolerance=self._landing_tolerance)
+        s.flip.start(p.body_pitch(), not p.foot_in_contact())
+        s.gained = 0.0
         self._update_flip(start=True)
 
     @property
@@ -218,88 +240,77 @@ class FrontFlipEnv(TailedHopperEnv):
         flight, the largest so far, landing state and error, hops after the landing
         (``FlipTracker``). Read-only: controllers and tests read it, only the env advances
         it."""
-        return self._flip
+        return self.task_state.flip
 
-    def _apply_reset_noise(self) -> None:
-        super()._apply_reset_noise()
+    def apply_reset_noise(self) -> None:
+        super().apply_reset_noise()
         slide = self.model.jnt_qposadr[self.model.joint("tail_slide").id]
         self.data.qpos[slide] = abs(self.data.qpos[slide])  # within [0, travel]
 
-    def _task_state(self) -> dict[str, Any]:
-        return {**super()._task_state(), "planar": self._planar, "flip": self._flip,
-                "gained": self._gained, "fallen": self._fallen}
-
-    def _restore_task_state(self, state: dict[str, Any]) -> None:
-        super()._restore_task_state(state)
-        self._planar = state["planar"]
-        self._flip = dataclasses.replace(state["flip"])
-        self._gained, self._fallen = state["gained"], state["fallen"]
-
-    def _batch_state(self) -> dict[str, Any]:
-        return {**super()._batch_state(), "_planar": self._planar, "_flip": self._flip,
-                "_gained": self._gained, "_fallen": self._fallen,
-                "_upright_error": self._upright_error}
-
-    def _update_task(self) -> None:
-        super()._update_task()
+    def update_task(self) -> None:
+        super().update_task()
         self._update_flip()
 
     def _update_flip(self, start: bool = False) -> None:
-        planar = self._planar = self.physics.planar_state()
+        s = self.task_state
+        planar = s.planar = self.physics.planar_state()
         if not start:
-            self._gained = self._flip.update(planar.body_pitch, planar.body_pitch_rate,
-                                             (self._hop.foot_contact ^ True),
-                                             self._hops.apex_event, self._ops)
-        self._upright_error = upright_error(planar.body_pitch, self._ops)
-        self._fallen = self._check_fallen()
+            s.gained = s.flip.update(planar.body_pitch, planar.body_pitch_rate,
+                                     (s.hop.foot_contact ^ True), s.hops.apex_event, self._ops)
+        s.upright_error = upright_error(planar.body_pitch, self._ops)
+        s.fallen = self._check_fallen()
 
     # -- observation, reward, termination ------------------------------------------------
-    def _get_obs(self) -> np.ndarray:
-        s, planar, p, flip, ops = self._hop, self._planar, self.physics, self._flip, self._ops
+    def observe(self) -> np.ndarray:
+        state, p, ops = self.task_state, self.physics, self._ops
+        s, planar, flip = state.hop, state.planar, state.flip
         return _OBSERVATION.build(
             torso_height=s.torso_height, forward_velocity=planar.torso_x_velocity,
             torso_z_velocity=s.torso_z_velocity, body_pitch=planar.body_pitch,
-            body_pitch_rate=planar.body_pitch_rate, upright_error=self._upright_error,
+            body_pitch_rate=planar.body_pitch_rate, upright_error=state.upright_error,
             hip_angle=planar.hip_angle, hip_rate=planar.hip_rate,
             leg_deflection=s.leg_deflection, leg_rate=s.leg_rate, tail_angle=s.tail_angle,
             tail_rate=s.tail_rate, tail_retraction=p.tail_retraction(),
             tail_retraction_rate=p.tail_retraction_rate(),
             foot_contact=s.foot_contact * 1.0, flip_angle=flip.flight_rotation,
-            apex_estimate=self._apex,
+            apex_estimate=state.apex,
             landed_upright=(flip.landing_state == UPRIGHT) * 1.0,
             hops_after_landing=ops.minimum(flip.hops_after_landing, flip.hops_needed) * 1.0)
 
     def is_fallen(self) -> bool:
         """Torso on the floor or too low, or a stance more than ``fall_pitch`` from upright
         (as of the latest step)."""
-        return self._fallen
+        return self.task_state.fallen
 
     def _check_fallen(self) -> bool:
-        return ((self._hop.foot_contact & (abs(self._upright_error) > self._fall_pitch))
-                | (self._hop.torso_height < -self._fall_height)
+        s = self.task_state
+        return ((s.hop.foot_contact & (abs(s.upright_error) > self._fall_pitch))
+                | (s.hop.torso_height < -self._fall_height)
                 | self.physics.torso_touches_ground())
 
-    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        ops, w, flip = self._ops, self._weights, self._flip
-        healthy = healthy & (self._fallen ^ True)
+    def reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        s = self.task_state
+        ops, w, flip = self._ops, self._weights, s.flip
+        healthy = healthy & (s.fallen ^ True)
         landing = ops.where(flip.landing_event, rewards.gaussian_tracking(
             flip.landing_error, self._landing_tolerance, ops), 0.0)
-        hop = ops.where(self._hops.apex_event & (flip.landing_state == UPRIGHT)
+        hop = ops.where(s.hops.apex_event & (flip.landing_state == UPRIGHT)
                         & (flip.hops_after_landing <= flip.hops_needed), 1.0, 0.0)
         return {
-            "rotation": w["rotation"] * self._gained,
+            "rotation": w["rotation"] * s.gained,
             "landing": w["landing"] * landing,
             "hops": w["hops"] * hop,
             "alive": w["alive"] * rewards.reward_alive(healthy),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(action),
-            "fall": -w["fall"] * (self._fallen * 1.0),
+            "fall": -w["fall"] * (s.fallen * 1.0),
         }
 
-    def _is_terminated(self) -> bool:
-        return self._fallen
+    def is_terminated(self) -> bool:
+        return self.task_state.fallen
 
-    def _task_info(self) -> dict[str, Any]:
-        hops, flip, planar = self._hops, self._flip, self._planar
+    def task_info(self) -> dict[str, Any]:
+        s = self.task_state
+        hops, flip, planar = s.hops, s.flip, s.planar
         return {
             "phase": hops.phase,
             "hop_count": hops.hop_count,
@@ -307,7 +318,7 @@ class FrontFlipEnv(TailedHopperEnv):
             "last_apex_height": self._ops.where(hops.hop_count > 0, hops.last_apex, 0.0),
             "body_pitch": planar.body_pitch,
             "body_pitch_rate": planar.body_pitch_rate,
-            "upright_error": self._upright_error,
+            "upright_error": s.upright_error,
             "flip_angle": flip.flight_rotation,
             "max_flip_angle": flip.max_rotation,
             "peak_pitch_rate": flip.peak_pitch_rate,
@@ -317,7 +328,7 @@ class FrontFlipEnv(TailedHopperEnv):
             "landing_error": flip.landing_error,
             "hops_after_landing": flip.hops_after_landing,
             "success": flip.success,
-            "fallen": self._fallen,
+            "fallen": s.fallen,
             "x_position": self.physics.torso_x(),
             "time": self.data.time,
         }

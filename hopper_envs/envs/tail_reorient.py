@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -14,8 +15,9 @@ from hopper_envs.analytic.tail3d import tail_from_motor
 from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayout, ObsField,
                                    check_command_value, check_nonnegative, check_positive,
                                    check_reset_options)
+from hopper_envs.envs.task import TaskState
 from hopper_envs.physics.tail3d import TAIL_JOINTS, BatchTail3DPhysics, Tail3DPhysics
-from hopper_envs.envs.vector import batch_view, vector_env_class
+from hopper_envs.envs.vector import batch_copy, vector_env_class
 
 _DEFAULT_XML = "tail3d/scene.xml"
 _JOINT_LIMIT_MARGIN = 0.1  # fraction of a tail joint's half-range where the limit cost starts
@@ -50,6 +52,35 @@ def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     out = np.empty(4)
     mujoco.mju_mulQuat(out, a, b)
     return out
+
+
+@dataclasses.dataclass
+class TailReorientState(TaskState):
+    """The episode state of ``TailReorient3D-v0`` (``TailReorient3DEnv.task_state``);
+    ``command`` holds ``target_angle``.
+
+    Target (drawn at the reset):
+        axis: the target rotation's unit axis, body frame at the start.
+        target_quat: the target attitude, unit quaternion (w, x, y, z), world from body.
+
+    Flight (advanced every step):
+        steps: control steps since the reset.
+
+    Attitude (from the physics after each step, shared by the observation, reward and
+    info; the defaults are placeholders until ``init_task`` computes them):
+        quat: the body attitude, unit quaternion (w, x, y, z).
+        error_vec: the rotation vector from the body to the target, body frame, rad.
+        error: its norm, the geodesic attitude error, rad.
+        tail: the tail state (pitch, yaw, extension), rad, rad, m.
+    """
+
+    axis: np.ndarray
+    target_quat: np.ndarray
+    steps: int
+    quat: np.ndarray | None = None
+    error_vec: np.ndarray | None = None
+    error: float = 0.0
+    tail: np.ndarray | None = None
 
 
 class TailReorient3DEnv(HopperEnvBase):
@@ -276,11 +307,11 @@ class TailReorient3DEnv(HopperEnvBase):
         axis = rng.normal(size=3)
         return axis / np.linalg.norm(axis)
 
-    def _sample_command(self) -> dict[str, Any]:
+    def sample_command(self) -> dict[str, Any]:
         angle = float(self.np_random.uniform(0.0, self._max_target_angle))
         return {"target_angle": angle, "target_axis": self._sample_axis()}
 
-    def _command_from_options(self, options: dict | None) -> dict[str, Any] | None:
+    def command_from_options(self, options: dict | None) -> dict[str, Any] | None:
         options = check_reset_options(options, ["target_angle", "target_axis"])
         command = {}
         if "target_angle" in options:
@@ -302,13 +333,13 @@ class TailReorient3DEnv(HopperEnvBase):
     # -- reset ---------------------------------------------------------------------------
     def _start_state(self) -> tuple[np.ndarray, np.ndarray]:
         qpos, qvel = super()._start_state()
-        # the rise of _apply_reset_noise (the drawn attitude, with random_initial_attitude,
+        # the rise of apply_reset_noise (the drawn attitude, with random_initial_attitude,
         # is a draw, not noise: init_qpos keeps the keyframe's)
         root = self.model.jnt_dofadr[self.model.joint("root").id]
         qvel[root:root + 3] = (0.0, 0.0, 0.5 * self._gravity * self._flight_duration)
         return qpos, qvel
 
-    def _apply_reset_noise(self) -> None:
+    def apply_reset_noise(self) -> None:
         p = self.physics
         if self._random_attitude:
             quat = self.np_random.normal(size=4)
@@ -338,14 +369,14 @@ class TailReorient3DEnv(HopperEnvBase):
                 float(np.clip(yaw, -half[1], half[1])))
 
     # -- task state ----------------------------------------------------------------------
-    def _setup_task(self) -> None:
+    def setup_task(self) -> None:
         self.physics = Tail3DPhysics(self.model, self.data)
         self._tail_half = 0.5 * np.ptp(self.physics.tail_range, axis=1)
         self._tail_mid = self.physics.tail_range.mean(axis=1)
         self._force_limit = self.model.actuator_forcerange[:, 1].copy()
         self._gravity = self.physics.gravity()
 
-    def _init_task(self, command: dict[str, Any] | None = None) -> None:
+    def init_task(self, command: dict[str, Any] | None = None) -> None:
         if command is None:  # construction: a placeholder until the first reset
             command = {"target_angle": 0.0, "target_axis": np.array([1.0, 0.0, 0.0])}
         # options may fix the angle or the axis alone: the other one is drawn here
@@ -353,98 +384,75 @@ class TailReorient3DEnv(HopperEnvBase):
         if angle is None:
             angle = float(self.np_random.uniform(0.0, self._max_target_angle))
         axis = command.get("target_axis")
-        self._axis = self._sample_axis() if axis is None else np.array(axis, dtype=float)
-        self.command = {"target_angle": angle}
-        rotation = quat_from_axis_angle(self._axis, angle)
-        self._target_quat = quat_multiply(self.physics.body_quat(), rotation)
-        self._steps = 0
+        axis = self._sample_axis() if axis is None else np.array(axis, dtype=float)
+        rotation = quat_from_axis_angle(axis, angle)
+        self.task_state = TailReorientState(
+            command={"target_angle": angle}, axis=axis,
+            target_quat=quat_multiply(self.physics.body_quat(), rotation), steps=0)
         self._update_attitude()
 
-    def _task_state(self) -> dict[str, Any]:
-        return {"command": self.command, "axis": self._axis, "target": self._target_quat,
-                "steps": self._steps, "obs": self._obs, "last_action": self._last_action}
-
-    def _restore_task_state(self, state: dict[str, Any]) -> None:
-        self.command = dict(state["command"])
-        self._axis = state["axis"].copy()
-        self._target_quat = state["target"].copy()
-        self._steps = state["steps"]
-        self._obs = state["obs"].copy()
-        self._last_action = tuple(state["last_action"])
+    def after_restore(self, extra: dict[str, Any]) -> None:
         self._update_attitude()
 
     # -- batch (hopper_envs.envs.vector) -------------------------------------------------
-    def _batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
+    def batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
         bound = {**bound, "actuator_force": batch.bind("actuator_force")}
-        return batch_view(self, BatchTail3DPhysics(batch.model, bound), bound["time"])
-
-    def _batch_state(self) -> dict[str, Any]:
-        """The task state a vector env holds as arrays, with the attitude quantities of
-        the latest step (``_update_attitude``)."""
-        return {"command": self.command, "_axis": self._axis,
-                "_target_quat": self._target_quat, "_steps": self._steps,
-                "_quat": self._quat, "_error_vec": self._error_vec, "_error": self._error,
-                "_tail": self._tail}
-
-    def _set_batch_state(self, state: dict[str, Any], ids: list[int] | None = None) -> None:
-        """Hold ``state`` (``_batch_state``'s structure, as arrays) on a batch view; ``ids``
-        are the sub-envs that changed (None: all)."""
-        self.__dict__.update(state)
+        return batch_copy(self, BatchTail3DPhysics(batch.model, bound), bound["time"])
 
     # -- per step (floats for one simulation, arrays for a batch: hopper_envs.ops) --------
-    def _update_task(self) -> None:
-        self._steps = self._steps + 1
+    def update_task(self) -> None:
+        s = self.task_state
+        s.steps = s.steps + 1
         self._update_attitude()
 
     def _update_attitude(self) -> None:
-        ops, p = self._ops, self.physics
-        self._quat = p.body_quat()
-        error = quaternion.rotation_vector(ops.unpack(self._target_quat),
-                                           ops.unpack(self._quat), ops)
-        self._error_vec = ops.pack(error)
-        self._error = quaternion.norm3(error, ops)
-        self._tail = p.tail_state()
+        ops, p, s = self._ops, self.physics, self.task_state
+        s.quat = p.body_quat()
+        error = quaternion.rotation_vector(ops.unpack(s.target_quat), ops.unpack(s.quat), ops)
+        s.error_vec = ops.pack(error)
+        s.error = quaternion.norm3(error, ops)
+        s.tail = p.tail_state()
 
     # -- observation, reward, termination ------------------------------------------------
     @property
     def attitude_error(self) -> float:
         """Geodesic attitude error to the target, rad (as of the latest step)."""
-        return self._error
+        return self.task_state.error
 
     @property
     def attitude_error_vector(self) -> np.ndarray:
         """Rotation vector from the body to the target attitude, body frame, rad."""
-        return self._error_vec.copy()
+        return self.task_state.error_vec.copy()
 
     @property
     def target_quat(self) -> np.ndarray:
         """Target attitude, unit quaternion (w, x, y, z), world from body."""
-        return self._target_quat.copy()
+        return self.task_state.target_quat.copy()
 
     @property
     def time_left(self) -> float:
         """Flight time left, s (0 after the flight)."""
-        left = (self.flight_steps - self._steps) * self.dt
+        left = (self.flight_steps - self.task_state.steps) * self.dt
         return self._ops.where(left > 0.0, left, 0.0)
 
-    def _get_obs(self) -> np.ndarray:
-        ops, p = self._ops, self.physics
+    def observe(self) -> np.ndarray:
+        ops, p, s = self._ops, self.physics, self.task_state
         return _OBSERVATION.build(  # components: the builder unpacks them
-            body_rotation=quaternion.to_matrix(ops.unpack(self._quat)),
+            body_rotation=quaternion.to_matrix(ops.unpack(s.quat)),
             body_angular_velocity=ops.unpack(p.body_angular_velocity()),
-            tail_state=ops.unpack(self._tail), tail_rates=ops.unpack(p.tail_rates()),
-            attitude_error=ops.unpack(self._error_vec),
-            target_angle=self.command["target_angle"], time_left=self.time_left)
+            tail_state=ops.unpack(s.tail), tail_rates=ops.unpack(p.tail_rates()),
+            attitude_error=ops.unpack(s.error_vec),
+            target_angle=s.command["target_angle"], time_left=self.time_left)
 
-    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        ops, w = self._ops, self._weights
+    def reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        ops, w, s = self._ops, self._weights, self.task_state
         forces = ops.unpack(self.physics.actuator_force() / self._force_limit)
-        normalised = ops.unpack((self._tail[..., _HINGES] - self._tail_mid[_HINGES])
+        normalised = ops.unpack((s.tail[..., _HINGES] - self._tail_mid[_HINGES])
                                 / self._tail_half[_HINGES])
-        final = self._steps == self.flight_steps
-        attitude = w["attitude"] * rewards.reward_geodesic(self._error, ops)
+        final = s.steps == self.flight_steps
+        attitude = w["attitude"] * rewards.reward_geodesic(s.error, ops)
         terminal = w["terminal"] * rewards.gaussian_tracking(
-            self._error, self._terminal_tolerance, ops)
+            s.error, self._terminal_tolerance, ops)
         return {
             "attitude": ops.where(healthy, attitude, 0.0),
             "ctrl": -w["ctrl"] * rewards.cost_ctrl(tuple(forces)),
@@ -453,21 +461,21 @@ class TailReorient3DEnv(HopperEnvBase):
             "terminal": ops.where(final & healthy, terminal, 0.0),
         }
 
-    def _is_terminated(self) -> bool:
-        return self._steps < 0  # False (per sub-env in a batch): only faults end a flight
+    def is_terminated(self) -> bool:
+        return self.task_state.steps < 0  # False (per sub-env in a batch): faults end a flight
 
-    def _task_info(self) -> dict[str, Any]:
-        ops = self._ops
+    def task_info(self) -> dict[str, Any]:
+        ops, s = self._ops, self.task_state
         return {
-            "attitude_error": self._error,
-            "attitude_error_vec": self._error_vec.copy(),
-            "target_angle": self.command["target_angle"],
-            "target_axis": self._axis.copy(),
-            "twist_error": ops.unpack(self._error_vec)[_TWIST],
-            **dict(zip(TAIL_JOINTS, ops.unpack(self._tail))),
+            "attitude_error": s.error,
+            "attitude_error_vec": s.error_vec.copy(),
+            "target_angle": s.command["target_angle"],
+            "target_axis": s.axis.copy(),
+            "twist_error": ops.unpack(s.error_vec)[_TWIST],
+            **dict(zip(TAIL_JOINTS, ops.unpack(s.tail))),
             "angular_momentum": quaternion.norm3(
                 ops.unpack(self.physics.angular_momentum()), ops),
-            "flight_over": self._steps >= self.flight_steps,
+            "flight_over": s.steps >= self.flight_steps,
             "time": self.data.time,
         }
 

@@ -5,15 +5,15 @@ one ``Batch.step`` call advances every simulation by ``frame_skip`` substeps on 
 pool, and the task logic (trackers, observation, reward terms, termination, info) runs
 once per step on ``(num_envs,)`` arrays.
 
-The task logic is not written twice. A task's per-step methods (``_update_task``,
-``_get_obs``, ``_reward_terms``, ``_is_terminated``, ``_task_info``) are written over
-``self._ops`` (``hopper_envs.ops``): the single env runs them on floats, and the vector
-env runs the same methods on a *batch view*, a shallow copy of one sub-env whose task state
-holds arrays, whose ``physics`` reads the batch (for example ``BatchTailedHopperPhysics``)
-and whose ``_ops`` is ``ARRAY``. Resets are rare (once per episode), so each sub-env keeps a
-full single env, which does its own ``reset`` (its random generator, command, domain
-randomisation and reset noise, exactly as ``gym.make`` would); its state is then copied
-into the batch. A vector env therefore reproduces ``num_envs`` single envs bit for bit,
+The task logic is not written twice. A task's per-step hooks (``update_task``, ``observe``,
+``reward_terms``, ``is_terminated``, ``task_info``: ``hopper_envs.envs.task``) are written
+over ``self._ops`` (``hopper_envs.ops``): the single env runs them on floats, and the vector
+env runs them on a *batch view* (``batch_view``), a shallow copy of one sub-env whose
+``task_state`` holds the sub-envs' states stacked into arrays, whose ``physics`` reads the
+batch (``BatchTailedHopperPhysics``) and whose ``_ops`` is ``ARRAY``. Resets are rare (once
+per episode), so each sub-env keeps a full single env, which does its own ``reset`` (its
+random generator, command, domain randomisation and reset noise, exactly as ``gym.make``
+would); its state is then copied into the batch. A vector env therefore reproduces ``num_envs`` single envs bit for bit,
 seeded as Gymnasium seeds sub-envs (``reset(seed=s)`` gives sub-env ``i`` the seed
 ``s + i``): ``tests/test_vector.py`` checks it for every task with a native vector env.
 
@@ -78,9 +78,8 @@ class BatchedVectorEnv(VectorEnv):
     (see the module docstring).
 
     Args:
-        env_class: the task's single env class. With ``_batch_view`` and
-            ``_batch_state``/``_set_batch_state`` (``TailedHopperEnv``,
-            ``BipedWalkHZDEnv``) its task logic runs on arrays, else looped.
+        env_class: the task's single env class. With a ``batch_view`` (the task
+            protocol's optional hook) its task logic runs on arrays, else looped.
         num_envs: the number of sub-envs.
         max_episode_steps: truncate each sub-env's episode after this many steps (the
             registration's limit through ``gym.make_vec``); None for no limit.
@@ -126,9 +125,10 @@ class BatchedVectorEnv(VectorEnv):
         self.action_space = batch_space(first.action_space, self.num_envs)
         self.metadata = {**self.metadata, "render_fps": first.metadata["render_fps"]}
         self.reward_term_names = first.reward_term_names
-        self._per_env_models = first._randomizes_model()
+        #: whether resets change the sub-envs' models: the batch holds one model each
+        self.per_env_models = first.randomizes_model()
 
-        has_view = type(first)._batch_view is not HopperEnvBase._batch_view
+        has_view = type(first).batch_view is not HopperEnvBase.batch_view
         #: looped: each sub-env's single env runs its own task logic on a copy of its
         #: simulation (a persistent batch's MjData); else the task logic runs on arrays
         self.looped = (not has_view) if looped is None else bool(looped)
@@ -145,12 +145,12 @@ class BatchedVectorEnv(VectorEnv):
             self._view = None
             self._infos: list[dict | None] = [None] * self.num_envs  # each sub-env's latest
         else:
-            self._view = first._batch_view(self._bound, self.batch, self.envs)
+            self._view = first.batch_view(self._bound, self.batch, self.envs)
             #: the view's physics forgets its copies of the batch's fields after each
             #: batch call (physics that read the bound arrays directly have no ``sync``)
             self._sync = getattr(self._view.physics, "sync", _nothing)
-            self._view._set_batch_state(stack([e._batch_state() for e in self.envs]))
-            self._write_rows = RowWriter(self._view._batch_state())
+            self._view.set_batch_state(stack([e.batch_state() for e in self.envs]))
+            self._write_rows = RowWriter(self._view.batch_state())
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float64)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
@@ -217,7 +217,7 @@ class BatchedVectorEnv(VectorEnv):
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed: {len(seeds)} seeds for {self.num_envs} sub-envs")
         for i in ids:  # validate before touching any state
-            self.envs[i]._command_from_options(options)
+            self.envs[i].command_from_options(options)
         if integer_seed:  # np_random and np_random_seed, as Gymnasium's native vector envs
             super().reset(seed=int(seed))
         first = self._reset_ids(ids, seeds, options or None)
@@ -229,8 +229,8 @@ class BatchedVectorEnv(VectorEnv):
                 self._obs[i], self._infos[i] = obs, info
             return self._obs.copy(), self._stack_infos(self._infos)
         view = self._view
-        self._obs = _obs_rows(view._get_obs(), self.num_envs)
-        info = self._info(view._task_info(), dict.fromkeys(self.reward_term_names, 0.0),
+        self._obs = _obs_rows(view.observe(), self.num_envs)
+        info = self._info(view.task_info(), dict.fromkeys(self.reward_term_names, 0.0),
                           self._no_errors.copy())
         return self._obs.copy(), info
 
@@ -247,14 +247,14 @@ class BatchedVectorEnv(VectorEnv):
             if self.looped:
                 first[i] = env.reset(seed=seeds[i], options=options)
             else:
-                env._reset_state(seeds[i], options)
+                env.reset_state(seeds[i], options)
             for name in _STATE_FIELDS:
                 self._bound[name][i] = getattr(env.data, name)
         if not self.looped:
-            self._view._set_batch_state(self._write_rows(
-                self._view._batch_state(), ids, [self.envs[i]._batch_state() for i in ids]),
+            self._view.set_batch_state(self._write_rows(
+                self._view.batch_state(), ids, [self.envs[i].batch_state() for i in ids]),
                 ids)
-        if self._per_env_models:
+        if self.per_env_models:
             self.batch.set_models([e.model for e in self.envs])
         # derived fields and sensors, as the single env's mj_forward; one or two simulations
         # one call each, since waking the batch's threads can cost more than their forward
@@ -326,24 +326,24 @@ class BatchedVectorEnv(VectorEnv):
             healthy = ~failed
 
         view = self._view
-        view._update_task()
+        view.update_task()
         if any_reset:
             self._reset_ids(np.flatnonzero(resetting), [None] * n, None)
-        observation = _obs_rows(view._get_obs(), n)
+        observation = _obs_rows(view.observe(), n)
         if failed is not None:
             observation[failed] = self._obs[failed]
         if any_idle:
             observation[idle] = self._obs[idle]
-        terms = view._reward_terms(clipped, healthy=healthy)
+        terms = view.reward_terms(clipped, healthy=healthy)
         if any_reset or any_idle:  # no reward where a sub-env did not step
             terms = {k: np.where(stepping, v, 0.0) for k, v in terms.items()}
         else:
             terms = {k: _rows(v, n) for k, v in terms.items()}
         reward = sum(terms.values())
-        ended = view._is_terminated()
+        ended = view.is_terminated()
         terminated, truncated = self._end_flags(
             ended if failed is None else failed | ended, stepping, any_reset)
-        info = self._info(view._task_info(), terms, errors)
+        info = self._info(view.task_info(), terms, errors)
         self._obs = observation
         return (observation.copy(), np.asarray(reward, dtype=np.float64), terminated,
                 truncated, info)
@@ -716,10 +716,11 @@ def _dataclass_fields(cls: type) -> tuple[str, ...] | None:
     return tuple(f.name for f in dataclasses.fields(cls))
 
 
-def batch_view(env, physics, time: np.ndarray):
-    """A shallow copy of the single env ``env`` that runs its task methods on a batch:
-    ``physics`` reads the batch, ``data.time`` is the batch's clock and ``_ops`` is
-    ``ARRAY`` (its task state is set with ``_set_batch_state``)."""
+def batch_copy(env, physics, time: np.ndarray):
+    """A shallow copy of the single env ``env`` that runs its task hooks on a batch (what
+    a task's ``batch_view`` returns): ``physics`` reads the batch, ``data.time`` is the
+    batch's clock and ``_ops`` is ``ARRAY`` (its ``task_state`` is set with
+    ``set_batch_state``)."""
     view = copy.copy(env)
     view._ops = ARRAY
     view.physics = physics

@@ -154,16 +154,18 @@ class VerticalHopEnv(TailedHopperEnv):
         """Commanded apex height above the standing height, m."""
         return self.command["target_height"]
 
-    def _get_obs(self) -> np.ndarray:
-        s = self._hop
+    def observe(self) -> np.ndarray:
+        state = self.task_state
+        s = state.hop
         return _OBSERVATION.build(
             torso_height=s.torso_height, torso_z_velocity=s.torso_z_velocity,
             leg_deflection=s.leg_deflection, leg_rate=s.leg_rate, tail_angle=s.tail_angle,
             tail_rate=s.tail_rate, foot_contact=s.foot_contact * 1.0,
-            apex_estimate=self._apex, target_height=self.command["target_height"])
+            apex_estimate=state.apex, target_height=state.command["target_height"])
 
-    def _reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
-        ops, error = self._ops, self._apex - self.command["target_height"]
+    def reward_terms(self, action: tuple[float, ...], healthy: bool) -> dict[str, float]:
+        s = self.task_state
+        ops, error = self._ops, s.apex - s.command["target_height"]
         return {
             "apex": ops.where(healthy, self._apex_weight * rewards.gaussian_tracking(
                 error, self._apex_tolerance, ops), 0.0),
@@ -171,11 +173,12 @@ class VerticalHopEnv(TailedHopperEnv):
             "ctrl": -self._ctrl_cost_weight * rewards.cost_ctrl(action),
         }
 
-    def _is_terminated(self) -> bool:
+    def is_terminated(self) -> bool:
         return False
 
-    def _task_info(self) -> dict[str, Any]:
-        ops, hops, target = self._ops, self._hops, self.command["target_height"]
+    def task_info(self) -> dict[str, Any]:
+        s = self.task_state
+        ops, hops, target = self._ops, s.hops, s.command["target_height"]
         hopped = hops.hop_count > 0
         return {
             "phase": hops.phase,
@@ -183,9 +186,9 @@ class VerticalHopEnv(TailedHopperEnv):
             "apex_event": hops.apex_event,
             "last_apex_height": ops.where(hopped, hops.last_apex, 0.0),
             "apex_error": ops.where(hopped, hops.last_apex - target, 0.0),
-            "leg_compression": -self._hop.leg_deflection,
+            "leg_compression": -s.hop.leg_deflection,
             "max_compression": hops.max_compression,
-            "apex_estimate": self._apex,
+            "apex_estimate": s.apex,
             "target_height": target,
             "time": self.data.time,
         }

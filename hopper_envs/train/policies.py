@@ -89,7 +89,7 @@ class BaselinePolicy(Policy):
         one controller per sub-env."""
         venv = super().make_vector_env(num_envs, **make_kwargs)
         reads = getattr(load_reference(task(self.env_id).baseline), "model_constants", True)
-        if not venv.unwrapped.looped and venv.unwrapped._per_env_models and reads:
+        if not venv.unwrapped.looped and venv.unwrapped.per_env_models and reads:
             venv.close()
             venv = gym.make_vec(self.env_id, num_envs=num_envs, looped=True, **make_kwargs)
         return venv
