@@ -56,22 +56,14 @@ def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 @dataclasses.dataclass
 class TailReorientState(TaskState):
-    """The episode state of ``TailReorient3D-v0`` (``TailReorient3DEnv.task_state``);
-    ``command`` holds ``target_angle``.
+    """The episode state of ``TailReorient3D-v0`` (``command``: ``target_angle``).
 
-    Target (drawn at the reset):
-        axis: the target rotation's unit axis, body frame at the start.
-        target_quat: the target attitude, unit quaternion (w, x, y, z), world from body.
-
-    Flight (advanced every step):
-        steps: control steps since the reset.
-
-    Attitude (from the physics after each step, shared by the observation, reward and
-    info; the defaults are placeholders until ``init_task`` computes them):
-        quat: the body attitude, unit quaternion (w, x, y, z).
-        error_vec: the rotation vector from the body to the target, body frame, rad.
-        error: its norm, the geodesic attitude error, rad.
-        tail: the tail state (pitch, yaw, extension), rad, rad, m.
+    Target and flight: ``axis`` (the target rotation's unit axis, body frame at the start),
+    ``target_quat`` (the target attitude (w, x, y, z), world from body), ``steps`` (control
+    steps since the reset). Attitude, read from the physics after each step (placeholders
+    until ``init_task`` reads them): ``quat`` (the body's), ``error_vec`` (the rotation
+    vector from the body to the target, body frame, rad), ``error`` (its norm, the geodesic
+    error, rad), ``tail`` (pitch and yaw in rad, extension in m).
     """
 
     axis: np.ndarray
@@ -386,13 +378,13 @@ class TailReorient3DEnv(HopperEnvBase):
         axis = command.get("target_axis")
         axis = self._sample_axis() if axis is None else np.array(axis, dtype=float)
         rotation = quat_from_axis_angle(axis, angle)
-        self.task_state = TailReorientState(
-            command={"target_angle": angle}, axis=axis,
-            target_quat=quat_multiply(self.physics.body_quat(), rotation), steps=0)
+        target = quat_multiply(self.physics.body_quat(), rotation)
+        self.task_state = TailReorientState(command={"target_angle": angle}, axis=axis,
+                                            target_quat=target, steps=0)
         self._update_attitude()
 
     def after_restore(self, extra: dict[str, Any]) -> None:
-        self._update_attitude()
+        self._update_attitude()  # re-read from the restored physics
 
     # -- batch (hopper_envs.envs.vector) -------------------------------------------------
     def batch_view(self, bound: dict[str, np.ndarray], batch, envs: list):
