@@ -12,51 +12,51 @@ env, arrays on the batch view).
 
 Required hooks (abstract):
 
-=============================== ===========================================================
-hook                            called, and what it does
-=============================== ===========================================================
-``setup_task()``                once, after the model is loaded: physics accessors,
-                                randomisers, cached constants
-``init_task(command)``          at every reset (and once at construction with ``None``),
-                                after the keyframe, the dynamics draw and the noise: builds
-                                a new ``task_state`` from the physics and the command
-``update_task()``               after each step's physics (dm_control's ``after_step``):
-                                advances ``task_state``
-``observe()``                   the observation, from ``task_state`` and the physics
-``reward_terms(action, healthy)`` the reward terms by name (``reward_term_names``); the
-                                reward is their sum
-``is_terminated()``             whether the episode ends (a fall); physics faults end it
-                                anyway
-``task_info()``                 the task's ``info`` entries (the env adds ``reward_<term>``
-                                and ``physics_error``)
-``sample_command()``            the command drawn at a reset without options
-``command_from_options(options)`` the command ``reset(options=...)`` fixes (None: draw
-                                one); raises ``ValueError`` before any state changes
-=============================== ===========================================================
+=================================== ======================================================
+hook                                called, and what it does
+=================================== ======================================================
+``setup_task()``                    once, after the model is loaded: physics accessors,
+                                    randomisers, cached constants
+``init_task(command)``              at every reset (and once at construction with ``None``),
+                                    after the keyframe, the dynamics draw and the noise: builds
+                                    a new ``task_state`` from the physics and the command
+``update_task()``                   after each step's physics (dm_control's ``after_step``):
+                                    advances ``task_state``
+``observe()``                       the observation, from ``task_state`` and the physics
+``reward_terms(action, healthy)``   the reward terms by name (``reward_term_names``); the
+                                    reward is their sum
+``is_terminated()``                 whether the episode ends (a fall); physics faults end it
+                                    anyway
+``task_info()``                     the task's ``info`` entries (the env adds ``reward_<term>``
+                                    and ``physics_error``)
+``sample_command()``                the command drawn at a reset without options
+``command_from_options(options)``   the command ``reset(options=...)`` fixes (None: draw
+                                    one); raises ``ValueError`` before any state changes
+=================================== ======================================================
 
 Optional hooks (the default in brackets):
 
-=============================== ===========================================================
-``randomize_dynamics()``        at a reset, before the noise: draw the episode's model
-                                parameters and apply them (nothing)
-``apply_reset_noise()``         at a reset: the start state's noise (uniform on qpos and
-                                qvel, ``HopperEnvBase``)
-``snapshot_extra()``            what a snapshot keeps beyond ``task_state``, the last
-                                observation and the last action: the episode state of a
-                                helper that the batch does not hold as rows (the biped's
-                                push schedule) (``{}``)
-``after_restore(extra)``        after ``restore`` set ``task_state``: re-apply to the model
-                                what the state implies (domain randomisation draws),
-                                re-derive what is read from the physics (nothing)
-``batch_view(bound, batch, envs)`` a copy of the env over a ``mujoco.batch`` (its physics
-                                reads the batch's arrays); None: the vector env loops over
-                                single envs (None)
-``after_batch_rows(ids)``       on a batch view, after the vector env set the rows ``ids``
-                                of ``task_state`` (None: all): hand the rows' physics
-                                constants to the batch physics (spring scales), re-read the
-                                helpers that stay with the sub-envs (push schedules)
-                                (nothing)
-=============================== ===========================================================
+=================================== ======================================================
+``randomize_dynamics()``            at a reset, before the noise: draw the episode's model
+                                    parameters and apply them (nothing)
+``apply_reset_noise()``             at a reset: the start state's noise (uniform on qpos and
+                                    qvel, ``HopperEnvBase``)
+``snapshot_extra()``                what a snapshot keeps beyond ``task_state``, the last
+                                    observation and the last action: the episode state of a
+                                    helper that the batch does not hold as rows (the biped's
+                                    push schedule) (``{}``)
+``after_restore(extra)``            after ``restore`` set ``task_state``: re-apply to the model
+                                    what the state implies (domain randomisation draws),
+                                    re-derive what is read from the physics (nothing)
+``batch_view(bound, batch, envs)``  a copy of the env over a ``mujoco.batch`` (its physics
+                                    reads the batch's arrays); None: the vector env loops over
+                                    single envs (None)
+``after_batch_rows(ids)``           on a batch view, after the vector env set the rows ``ids``
+                                    of ``task_state`` (None: all): hand the rows' physics
+                                    constants to the batch physics (spring scales), re-read the
+                                    helpers that stay with the sub-envs (push schedules)
+                                    (nothing)
+=================================== ======================================================
 
 Generic over ``task_state`` (written once, here): ``snapshot``/``restore``,
 ``__getstate__``/``__setstate__``, ``batch_state``/``set_batch_state`` and
