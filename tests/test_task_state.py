@@ -61,7 +61,7 @@ def test_a_task_without_a_required_hook_is_refused():
 
 def test_the_protocol_table_names_every_hook():
     doc = task_module.__doc__
-    optional = ("randomize_dynamics", "apply_reset_noise", "snapshot_extra", "after_restore",
-                "batch_view", "after_batch_rows")
+    optional = ("start_state", "randomize_dynamics", "apply_reset_noise", "snapshot_extra",
+                "after_restore", "batch_view", "after_batch_rows")
     for hook in (*Task.__abstractmethods__, *optional):
         assert f"``{hook}(" in doc, hook

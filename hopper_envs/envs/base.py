@@ -216,7 +216,7 @@ class HopperEnvBase(Task, MujocoEnv):
         self.init_task()
         #: the state an episode starts from before its noise (Gymnasium's ``init_qpos`` and
         #: ``init_qvel``): with ``reset_noise_scale=0`` a reset starts exactly there
-        self.init_qpos, self.init_qvel = self._start_state()
+        self.init_qpos, self.init_qvel = self.start_state()
         self._obs = self.observe()
         if self._obs.shape != (len(self.observation_layout),):
             raise RuntimeError(
@@ -243,7 +243,7 @@ class HopperEnvBase(Task, MujocoEnv):
             names = [self.model.camera(i).name for i in range(ncam)]
             raise ValueError(f"camera_name={camera_name!r}: the model's cameras are {names}")
 
-    def _start_state(self) -> tuple[np.ndarray, np.ndarray]:
+    def start_state(self) -> tuple[np.ndarray, np.ndarray]:
         """``(init_qpos, init_qvel)``: the start keyframe's qpos and qvel, where a reset
         with ``reset_noise_scale=0`` starts (a task that sets more of its start state at
         reset adds it here)."""

@@ -323,8 +323,8 @@ class TailReorient3DEnv(HopperEnvBase):
         return command or None
 
     # -- reset ---------------------------------------------------------------------------
-    def _start_state(self) -> tuple[np.ndarray, np.ndarray]:
-        qpos, qvel = super()._start_state()
+    def start_state(self) -> tuple[np.ndarray, np.ndarray]:
+        qpos, qvel = super().start_state()
         # the rise of apply_reset_noise (the drawn attitude, with random_initial_attitude,
         # is a draw, not noise: init_qpos keeps the keyframe's)
         root = self.model.jnt_dofadr[self.model.joint("root").id]

@@ -37,6 +37,9 @@ hook                                called, and what it does
 Optional hooks (the default in brackets):
 
 =================================== ======================================================
+``start_state()``                   at construction: ``(init_qpos, init_qvel)``, where a reset
+                                    with ``reset_noise_scale=0`` starts (the start keyframe's,
+                                    ``HopperEnvBase``)
 ``randomize_dynamics()``            at a reset, before the noise: draw the episode's model
                                     parameters and apply them (nothing)
 ``apply_reset_noise()``             at a reset: the start state's noise (uniform on qpos and
