@@ -7,15 +7,16 @@ once per step on ``(num_envs,)`` arrays.
 
 The task logic is not written twice. A task's per-step hooks (``update_task``, ``observe``,
 ``reward_terms``, ``is_terminated``, ``task_info``: ``hopper_envs.envs.task``) are written
-over ``self._ops`` (``hopper_envs.ops``): the single env runs them on floats, and the vector
-env runs them on a *batch view* (``batch_view``), a shallow copy of one sub-env whose
-``task_state`` holds the sub-envs' states stacked into arrays, whose ``physics`` reads the
-batch (``BatchTailedHopperPhysics``) and whose ``_ops`` is ``ARRAY``. Resets are rare (once
-per episode), so each sub-env keeps a full single env, which does its own ``reset`` (its
-random generator, command, domain randomisation and reset noise, exactly as ``gym.make``
-would); its state is then copied into the batch. A vector env therefore reproduces ``num_envs`` single envs bit for bit,
-seeded as Gymnasium seeds sub-envs (``reset(seed=s)`` gives sub-env ``i`` the seed
-``s + i``): ``tests/test_vector.py`` checks it for every task with a native vector env.
+over ``self._ops`` (``hopper_envs.ops``): the single env runs them on floats, and the
+vector env runs them on a *batch view* (``batch_view``), a shallow copy of one sub-env
+whose ``task_state`` holds the sub-envs' states stacked into arrays, whose ``physics``
+reads the batch (``BatchTailedHopperPhysics``) and whose ``_ops`` is ``ARRAY``. Resets are
+rare (once per episode), so each sub-env keeps a full single env, which does its own
+``reset`` (its random generator, command, domain randomisation and reset noise, exactly as
+``gym.make`` would); its state is then copied into the batch. A vector env therefore
+reproduces ``num_envs`` single envs bit for bit, seeded as Gymnasium seeds sub-envs
+(``reset(seed=s)`` gives sub-env ``i`` the seed ``s + i``): ``tests/test_vector.py`` checks
+it for every task with a native vector env.
 
 Gymnasium semantics per sub-env, as ``SyncVectorEnv`` over ``gym.make`` gives them:
 
@@ -125,8 +126,7 @@ class BatchedVectorEnv(VectorEnv):
         self.action_space = batch_space(first.action_space, self.num_envs)
         self.metadata = {**self.metadata, "render_fps": first.metadata["render_fps"]}
         self.reward_term_names = first.reward_term_names
-        #: whether resets change the sub-envs' models: the batch holds one model each
-        self.per_env_models = first.randomizes_model()
+        self.per_env_models = first.randomizes_model()  #: one model per sub-env (randomised)
 
         has_view = type(first).batch_view is not HopperEnvBase.batch_view
         #: looped: each sub-env's single env runs its own task logic on a copy of its
@@ -717,10 +717,9 @@ def _dataclass_fields(cls: type) -> tuple[str, ...] | None:
 
 
 def batch_copy(env, physics, time: np.ndarray):
-    """A shallow copy of the single env ``env`` that runs its task hooks on a batch (what
-    a task's ``batch_view`` returns): ``physics`` reads the batch, ``data.time`` is the
-    batch's clock and ``_ops`` is ``ARRAY`` (its ``task_state`` is set with
-    ``set_batch_state``)."""
+    """A shallow copy of the single env ``env`` that runs its task hooks on a batch (a
+    task's ``batch_view``): ``physics`` reads the batch, ``data.time`` is the batch's clock,
+    ``_ops`` is ``ARRAY`` and ``set_batch_state`` sets its ``task_state``."""
     view = copy.copy(env)
     view._ops = ARRAY
     view.physics = physics
