@@ -377,7 +377,7 @@ def test_string_infos_are_object_arrays_as_sync_gives_them(env_id):
 
 
 def test_the_task_state_refuses_a_string_longer_than_its_width():
-    from hopper_envs.envs.vector import RowWriter, stack
+    from hopper_envs.envs.batch_state import RowWriter, stack
 
     stacked = stack([{"phase": "flight"}, {"phase": "thrust"}])
     with pytest.raises(ValueError, match="longer than 16"):

@@ -11,7 +11,7 @@ import pytest
 import hopper_envs
 from hopper_envs.envs import task as task_module
 from hopper_envs.envs.task import Task, TaskState
-from hopper_envs.envs.vector import stack
+from hopper_envs.envs.batch_state import stack
 from hopper_envs.envs.tailed_hopper import DEFAULT_XML, TailedHopperEnv
 
 

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 import hopper_envs  # noqa: F401
-from hopper_envs.envs.vector import BatchedVectorEnv, RowWriter, stack, with_rows
+from hopper_envs.envs.batch_state import RowWriter, stack, with_rows
+from hopper_envs.envs.vector import BatchedVectorEnv
 from hopper_envs.tasks import TASKS
 
 NATIVE = [spec.env_id for spec in TASKS.values() if spec.vector_entry_point]

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hopper_envs.envs.vector import RowWriter, stack
+from hopper_envs.envs.batch_state import RowWriter, stack
 from hopper_envs.tasks import load_reference, task
 
 

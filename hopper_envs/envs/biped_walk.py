@@ -17,7 +17,8 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayou
 from hopper_envs.envs.pushes import BatchPushes, PushSchedule
 from hopper_envs.envs.randomization import LinkMassFrictionRandomizer
 from hopper_envs.envs.task import TaskState
-from hopper_envs.envs.vector import batch_copy, vector_env_class
+from hopper_envs.envs.batch_state import batch_copy
+from hopper_envs.envs.vector import vector_env_class
 from hopper_envs.physics.rabbit import ACTUATED, BatchRabbitPhysics, RabbitPhysics
 
 _DEFAULT_XML = "rabbit/scene.xml"

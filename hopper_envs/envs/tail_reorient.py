@@ -16,8 +16,9 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayou
                                    check_command_value, check_nonnegative, check_positive,
                                    check_reset_options)
 from hopper_envs.envs.task import TaskState
+from hopper_envs.envs.batch_state import batch_copy
 from hopper_envs.physics.tail3d import TAIL_JOINTS, BatchTail3DPhysics, Tail3DPhysics
-from hopper_envs.envs.vector import batch_copy, vector_env_class
+from hopper_envs.envs.vector import vector_env_class
 
 _DEFAULT_XML = "tail3d/scene.xml"
 _JOINT_LIMIT_MARGIN = 0.1  # fraction of a tail joint's half-range where the limit cost starts
@@ -269,8 +270,7 @@ class TailReorient3DEnv(HopperEnvBase):
 
     @property
     def flight_steps(self) -> int:
-        """Control steps in one flight (the registration's ``max_episode_steps`` at the
-        defaults)."""
+        """Control steps in one flight (at the defaults, the registered time limit)."""
         return int(round(self._flight_duration / self.dt))
 
     @property

@@ -17,7 +17,7 @@ import numpy as np
 from hopper_envs.envs.base import HopperEnvBase, ScalarCommandMixin
 from hopper_envs.envs.hop_tracker import HopTracker
 from hopper_envs.envs.task import TaskState
-from hopper_envs.envs.vector import batch_copy
+from hopper_envs.envs.batch_state import batch_copy
 from hopper_envs.physics.tailed_hopper import (BatchTailedHopperPhysics, HopState,
                                                TailedHopperPhysics)
 

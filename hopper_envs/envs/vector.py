@@ -41,40 +41,33 @@ Gymnasium semantics per sub-env, as ``SyncVectorEnv`` over ``gym.make`` gives th
 
 from __future__ import annotations
 
-import copy
-import dataclasses
-import functools
 import os
 from typing import Any
 
 import mujoco
 import mujoco.batch
 import numpy as np
-from gymnasium import logger
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from hopper_envs.envs.base import (HopperEnvBase, check_bool_mask, check_positive_int,
                                    divergence_message)
-from hopper_envs.ops import ARRAY
+from hopper_envs.envs.batch_state import RowWriter, stack
+from hopper_envs.envs.vector_looped import LoopedSteps, info_column
+from hopper_envs.envs.vector_render import BatchRendering
 
 #: the MjData state fields a sub-env's reset copies into the batch
 _STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied",
                  "xfrc_applied")
-#: the inputs a looped sub-env's single env sets before the physics (controls, pushes)
-_INPUT_FIELDS = ("ctrl", "qfrc_applied", "xfrc_applied")
 #: a reset of at most this many sub-envs runs their forward one call each: for so few, a
 #: threaded call costs more than single calls whenever the thread it wakes has to wait for
 #: a core (on 2 cores, with training beside it), and for more it pays off
 _FORWARD_ONE_BY_ONE = 2
 _BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
-#: characters of a string in the task state's arrays (a phase name): numpy's fixed-width
-#: strings keep the task logic's selects and comparisons fast; a longer one is refused
-_STRING_WIDTH = 16
 
 
-class BatchedVectorEnv(VectorEnv):
+class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
     """``num_envs`` simulations of the single env ``env_class`` in one ``mujoco.batch``
     (see the module docstring).
 
@@ -384,63 +377,6 @@ class BatchedVectorEnv(VectorEnv):
             raise ValueError(f"actions must be finite; sub-envs {bad} are not")
         return array, np.minimum(np.maximum(array, -1.0), 1.0)  # np.clip, but faster
 
-    def _step_looped(self, actions: np.ndarray):
-        """One step with each sub-env's task logic run by its own single env: the single
-        env's ``_begin_step`` (its controls), one batch call, then a copy of the simulation
-        back into the single env and its ``_end_step``."""
-        n, bound = self.num_envs, self._bound
-        resetting = self._autoreset & self._active
-        stepping = np.flatnonzero(~self._autoreset & self._active)
-        begun = {}
-        for i in stepping:
-            env = self.envs[i]
-            begun[i] = env._begin_step(actions[i])
-            for name in _INPUT_FIELDS:
-                bound[name][i] = getattr(env.data, name)
-        failed: dict[int, str] = {}
-        if len(stepping):
-            try:
-                self.batch.step(stepping if len(stepping) < n else None,
-                                nstep=self.frame_skip)
-            except mujoco.batch.SimulationError as exc:
-                failed = {int(i): f"MuJoCo error: {self.batch.error(int(i))}" for i in exc.ids}
-        obs = self._obs.copy()
-        reward = np.zeros(n)
-        terminated = np.zeros(n, dtype=bool)
-        for i in stepping:
-            env = self.envs[i]
-            self.batch.get_data(int(i), env.data)
-            obs[i], reward[i], terminated[i], _, self._infos[i] = env._end_step(*begun[i])
-            if i in failed:
-                terminated[i] = True
-                self._infos[i] = {**self._infos[i], "physics_error": failed[i]}
-        if resetting.any():
-            for i, (first, info) in self._reset_ids(np.flatnonzero(resetting),
-                                                    [None] * n, None).items():
-                obs[i], self._infos[i] = first, info
-        mask = np.zeros(n, dtype=bool)
-        mask[stepping] = True
-        terminated, truncated = self._end_flags(terminated, mask)
-        self._obs = obs
-        return obs.copy(), reward, terminated, truncated, self._stack_infos(self._infos)
-
-    def _stack_infos(self, infos: list[dict | None]) -> dict[str, Any]:
-        """The sub-envs' info dicts as one dict of arrays, each with its ``_key`` mask (a
-        sub-env not reset yet has no info: its mask is False and its entry a copy of
-        another's)."""
-        present = [i for i, info in enumerate(infos) if info]
-        if not present:
-            return {}
-        mask = np.zeros(self.num_envs, dtype=bool)
-        mask[present] = True
-        fill = infos[present[0]]
-        rows = [info if info else fill for info in infos]
-        out: dict[str, Any] = {}
-        for key in fill:
-            out[key] = _info_column([info[key] for info in rows])
-            out[f"_{key}"] = mask
-        return out
-
     def _bad_state_warnings(self) -> np.ndarray:
         return self.batch.warning[:, _BAD_STATE, 1].sum(axis=1)
 
@@ -462,7 +398,7 @@ class BatchedVectorEnv(VectorEnv):
                 key = prefix + key
                 if type(value) is not np.ndarray or value.shape[:1] != (n,):
                     info[key] = (np.full(n, value) if isinstance(value, (int, float, np.number))
-                                 else _info_column([value] * n))
+                                 else info_column([value] * n))
                 elif value.dtype == np.float64 and value.ndim == 1:
                     info[key] = None  # its row of the copy below, in the keys' order
                     floats.append(value)
@@ -476,49 +412,6 @@ class BatchedVectorEnv(VectorEnv):
             info.update(zip(float_keys, np.array(floats)))
         info["physics_error"], info["_physics_error"] = errors, mask
         return info
-
-    # -- rendering -----------------------------------------------------------------------
-    def render(self) -> tuple | None:
-        """Each sub-env's frame of ``render_mode``, as a tuple (``SyncVectorEnv``'s form):
-        ``(height, width, 3)`` uint8 images, ``(height, width)`` float32 depth maps, or
-        ``(rgb, depth)`` pairs. A sub-env is drawn at its current state (``mj_forward`` on
-        a copy of it: the batch and the episodes are untouched), through the single env's
-        camera (``camera_name``/``camera_id``, ``default_camera_config``) at its
-        ``width`` x ``height``. The single env draws MuJoCo's kinematics as its last
-        physics step left them, computed before that step's integration: one physics step
-        (``model.opt.timestep``) earlier, so its frame may differ from this one at an edge."""
-        if self.render_mode is None:
-            logger.warn("render() without a render_mode: give one to gym.make_vec, e.g. "
-                        "render_mode='rgb_array'")
-            return None
-        if self._renderer is None:
-            self._renderer = self._make_renderer()
-        elif self._renderer.viewer is not None:
-            # its GL context, which another renderer in this process may have replaced
-            self._renderer.viewer.make_context_current()
-        data, frames = self._render_data, []
-        for i, env in enumerate(self.envs):
-            self.batch.get_data(i, data)
-            mujoco.mj_forward(env.model, data)  # its own model, under domain randomisation
-            frames.append(self._renderer.render(self.render_mode))
-        return tuple(frames)
-
-    def _make_renderer(self):
-        """One off-screen renderer for every sub-env (a copy of the first sub-env's,
-        drawing ``_render_data``, into which ``render`` copies each sub-env in turn)."""
-        from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
-
-        first = self.envs[0].mujoco_renderer
-        self._render_data = mujoco.MjData(self.envs[0].model)
-        renderer = MujocoRenderer(
-            self.envs[0].model, self._render_data, first.default_cam_config, first.width,
-            first.height, first.max_geom, camera_id=first.camera_id,
-            visual_options=first._vopt)
-        # a GL context's first frame differs from its later ones (MuJoCo's renderer): draw
-        # one and drop it, so that every sub-env's frame is drawn alike
-        mujoco.mj_forward(self.envs[0].model, self._render_data)
-        renderer.render(self.render_mode)
-        return renderer
 
     def close_extras(self, **kwargs) -> None:
         if getattr(self, "_renderer", None) is not None:
@@ -568,19 +461,6 @@ def check_reset_mask(mask, num_envs: int) -> np.ndarray:
     return mask
 
 
-def _info_column(values: list) -> np.ndarray:
-    """One info key's values by sub-env as the array ``VectorEnv._add_info`` builds:
-    numbers as a number array, arrays stacked, anything else (strings, None) in an object
-    array (never a fixed-width string array, which would cut a longer string)."""
-    first = values[0]
-    if isinstance(first, (int, float, np.number, np.ndarray)):
-        return np.array(values)
-    column = np.empty(len(values), dtype=object)
-    for i, value in enumerate(values):
-        column[i] = value
-    return column
-
-
 def _rows(value, num_envs: int) -> np.ndarray:
     """A reward term as ``(num_envs,)`` floats: the term's own array when it is one, else
     its value broadcast (as ``np.where`` over every sub-env would give it)."""
@@ -594,146 +474,3 @@ def _obs_rows(columns: np.ndarray, num_envs: int) -> np.ndarray:
     if columns.shape != (columns.shape[0], num_envs):  # an entry the same for all
         columns = np.broadcast_to(columns, (columns.shape[0], num_envs))
     return np.ascontiguousarray(columns.T)
-
-
-# -- stacking task state -------------------------------------------------------------------
-def stack(values: list) -> Any:
-    """One container of ``(n,)`` arrays from ``n`` single-env values of the same structure:
-    numbers, bools and strings, and dicts, named tuples and dataclasses of them."""
-    first = values[0]
-    if isinstance(first, dict):
-        return {k: stack([v[k] for v in values]) for k in first}
-    if isinstance(first, tuple) and hasattr(first, "_fields"):
-        return type(first)(*(stack([getattr(v, f) for v in values]) for f in first._fields))
-    if dataclasses.is_dataclass(first):
-        out = copy.copy(first)
-        for f in dataclasses.fields(first):
-            setattr(out, f.name, stack([getattr(v, f.name) for v in values]))
-        return out
-    if isinstance(first, str):
-        _check_width(values)
-        return np.array(values, dtype=f"<U{_STRING_WIDTH}")
-    return np.array(values)
-
-
-def _check_width(strings) -> None:
-    """``ValueError`` for a string of the task state longer than ``_STRING_WIDTH``, which a
-    fixed-width array would cut."""
-    long = [v for v in strings if len(v) > _STRING_WIDTH]
-    if long:
-        raise ValueError(f"task state strings {long} are longer than {_STRING_WIDTH} "
-                         "characters (hopper_envs.envs.vector._STRING_WIDTH)")
-
-
-def with_rows(container: Any, ids: list[int], values: list) -> Any:
-    """``container`` (from ``stack``) with rows ``ids`` set to the single-env ``values``;
-    the arrays are copied, never written in place (the task logic may share them). A
-    caller that sets rows of one structure at every reset keeps a ``RowWriter``."""
-    return RowWriter(container)(container, ids, values)
-
-
-class RowWriter:
-    """``with_rows`` for containers of one structure (that of ``example``, from ``stack``):
-    the structure is walked once, here, so that each call only copies the leaf arrays and
-    sets their rows (a native vector env sets rows of its task state at every reset). A
-    single-env value has the container's structure with scalars (or vectors) for leaves,
-    so the same walk lists its leaves, in the same order."""
-
-    def __init__(self, example: Any):
-        self._flatten, self._build = self._plan(example)
-        leaves: list = []
-        self._flatten(example, leaves)
-        #: the leaves that hold strings (their new rows are checked against the width)
-        self._strings = [j for j, leaf in enumerate(leaves)
-                         if isinstance(leaf, np.ndarray) and leaf.dtype.kind == "U"]
-
-    def __call__(self, container: Any, ids: list[int], values: list) -> Any:
-        leaves: list = []
-        self._flatten(container, leaves)
-        rows = []  # by sub-env: its value's leaves
-        for value in values:
-            row: list = []
-            self._flatten(value, row)
-            rows.append(row)
-        for j in self._strings:
-            _check_width([row[j] for row in rows])
-        out = []
-        for j, leaf in enumerate(leaves):
-            array = leaf.copy() if type(leaf) is np.ndarray else np.array(leaf)
-            for i, row in zip(ids, rows):
-                array[i] = row[j]
-            out.append(array)
-        return self._build(container, iter(out))
-
-    def _plan(self, example: Any):
-        """``(flatten, build)`` for containers like ``example``: ``flatten(c, out)`` appends
-        its leaves to ``out`` and ``build(c, leaves)`` is ``c`` with its leaves taken in
-        turn from the iterator ``leaves``."""
-        def plans(pairs):  # (name, value) -> (name, flatten, build)
-            return [(name, *self._plan(value)) for name, value in pairs]
-
-        if isinstance(example, dict):
-            parts = plans(example.items())
-
-            def flatten_dict(c, out):
-                for k, flatten, _ in parts:
-                    flatten(c[k], out)
-            return flatten_dict, lambda c, leaves: {k: build(c[k], leaves)
-                                                    for k, _, build in parts}
-        if isinstance(example, tuple) and hasattr(example, "_fields"):
-            cls, fields = type(example), example._fields
-            parts = plans((f, getattr(example, f)) for f in fields)
-
-            def flatten_tuple(c, out):
-                for (_, flatten, _), v in zip(parts, c):
-                    flatten(v, out)
-            return flatten_tuple, lambda c, leaves: cls(*(build(v, leaves)
-                                                          for (_, _, build), v in zip(parts, c)))
-        names = _dataclass_fields(type(example))
-        if names is not None:
-            parts = plans((n, getattr(example, n)) for n in names)
-
-            def flatten_dataclass(c, out):
-                for n, flatten, _ in parts:
-                    flatten(getattr(c, n), out)
-
-            def build_dataclass(c, leaves):
-                out = object.__new__(type(c))  # a shallow copy, as copy.copy but faster
-                out.__dict__.update(c.__dict__)
-                for n, _, build in parts:
-                    setattr(out, n, build(getattr(c, n), leaves))
-                return out
-            return flatten_dataclass, build_dataclass
-        return (lambda c, out: out.append(c)), (lambda c, leaves: next(leaves))
-
-
-@functools.cache
-def _dataclass_fields(cls: type) -> tuple[str, ...] | None:
-    """The field names of the dataclass ``cls`` (None for another type), looked up once
-    per type: ``with_rows`` runs at every reset."""
-    if not dataclasses.is_dataclass(cls):
-        return None
-    return tuple(f.name for f in dataclasses.fields(cls))
-
-
-def batch_copy(env, physics, time: np.ndarray):
-    """A shallow copy of the single env ``env`` that runs its task hooks on a batch (a
-    task's ``batch_view``): ``physics`` reads the batch, ``data.time`` is the batch's clock,
-    ``_ops`` is ``ARRAY`` and ``set_batch_state`` sets its ``task_state``."""
-    view = copy.copy(env)
-    view._ops = ARRAY
-    view.physics = physics
-    view.data = _BatchClock(time)
-    view.np_random = None  # each sub-env's generator is its own single env's
-    return view
-
-
-class _BatchClock:
-    """The ``data.time`` a batch view reads: a copy of the batch's clock."""
-
-    def __init__(self, time: np.ndarray):
-        self._time = time
-
-    @property
-    def time(self) -> np.ndarray:
-        return self._time.copy()
