@@ -232,17 +232,9 @@ def test_render_vector(env_id):
 
 
 # -- tests/wrappers/vector/ -----------------------------------------------------------------
-@pytest.mark.parametrize("env_id", NATIVE)
-@pytest.mark.parametrize("num_envs", (1, 3))
-def test_record_episode_statistics(env_id, num_envs, num_steps=100):
-    """The vector RecordEpisodeStatistics over the native env against SyncVectorEnv over
-    gym.make envs in the single-env RecordEpisodeStatistics."""
-    wrapper_vector_env: VectorEnv = gym.wrappers.vector.RecordEpisodeStatistics(
-        gym.make_vec(env_id, num_envs=num_envs, max_episode_steps=SHORT_EPISODES))
-    vector_wrapper_env = gym.make_vec(
-        env_id, num_envs=num_envs, vectorization_mode="sync",
-        wrappers=(gym.wrappers.RecordEpisodeStatistics,), max_episode_steps=SHORT_EPISODES)
-
+def _same_spaces_and_reset(wrapper_vector_env, vector_wrapper_env) -> None:
+    """The opening checks of Gymnasium's vector-wrapper tests: the same spaces and count,
+    and the same first observation and info from ``reset(seed=123)``."""
     assert wrapper_vector_env.action_space == vector_wrapper_env.action_space
     assert wrapper_vector_env.observation_space == vector_wrapper_env.observation_space
     assert (wrapper_vector_env.single_action_space
@@ -256,6 +248,20 @@ def test_record_episode_statistics(env_id, num_envs, num_steps=100):
 
     assert data_equivalence(wrapper_vector_obs, vector_wrapper_obs)
     assert data_equivalence(wrapper_vector_info, vector_wrapper_info)
+
+
+@pytest.mark.parametrize("env_id", NATIVE)
+@pytest.mark.parametrize("num_envs", (1, 3))
+def test_record_episode_statistics(env_id, num_envs, num_steps=100):
+    """The vector RecordEpisodeStatistics over the native env against SyncVectorEnv over
+    gym.make envs in the single-env RecordEpisodeStatistics."""
+    wrapper_vector_env: VectorEnv = gym.wrappers.vector.RecordEpisodeStatistics(
+        gym.make_vec(env_id, num_envs=num_envs, max_episode_steps=SHORT_EPISODES))
+    vector_wrapper_env = gym.make_vec(
+        env_id, num_envs=num_envs, vectorization_mode="sync",
+        wrappers=(gym.wrappers.RecordEpisodeStatistics,), max_episode_steps=SHORT_EPISODES)
+
+    _same_spaces_and_reset(wrapper_vector_env, vector_wrapper_env)
 
     episodes = 0
     for _ in range(1, num_steps + 1):
@@ -315,19 +321,7 @@ def test_vector_wrapper_equivalence(env_id, num_envs, wrapper_name, kwargs, num_
         env_id, num_envs=num_envs, vectorization_mode="sync",
         wrappers=(lambda env: env_wrapper(env, **kwargs),), max_episode_steps=SHORT_EPISODES)
 
-    assert wrapper_vector_env.action_space == vector_wrapper_env.action_space
-    assert wrapper_vector_env.observation_space == vector_wrapper_env.observation_space
-    assert (wrapper_vector_env.single_action_space
-            == vector_wrapper_env.single_action_space)
-    assert (wrapper_vector_env.single_observation_space
-            == vector_wrapper_env.single_observation_space)
-    assert wrapper_vector_env.num_envs == vector_wrapper_env.num_envs
-
-    wrapper_vector_obs, wrapper_vector_info = wrapper_vector_env.reset(seed=123)
-    vector_wrapper_obs, vector_wrapper_info = vector_wrapper_env.reset(seed=123)
-
-    assert data_equivalence(wrapper_vector_obs, vector_wrapper_obs)
-    assert data_equivalence(wrapper_vector_info, vector_wrapper_info)
+    _same_spaces_and_reset(wrapper_vector_env, vector_wrapper_env)
 
     for _ in range(num_steps):
         action = wrapper_vector_env.action_space.sample()
