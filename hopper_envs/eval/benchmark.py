@@ -24,9 +24,10 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import statistics
 from pathlib import Path
 
-from hopper_envs.eval.learning import group_curves, load_curve, steps_to_reach, summarize
+from hopper_envs.eval.learning import load_curve, steps_to_reach, summarize
 from hopper_envs.eval.results import RESULTS_RECORD, with_interval
 from hopper_envs.tasks import TASKS
 from hopper_envs.train.policies import run_folders, shipped_runs
@@ -64,12 +65,10 @@ hopper-envs eval curves 'hopper_envs/eval/policies/*/*/seed_*' --plot docs/media
 """
 
 
-def _median(values: list[float]) -> float | None:
-    values = sorted(v for v in values if v is not None)
-    if not values:
-        return None
-    mid = len(values) // 2
-    return values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
+def _median(values: list[float | None]) -> float | None:
+    """The median of the values recorded (None where no run recorded one)."""
+    recorded = [v for v in values if v is not None]
+    return statistics.median(recorded) if recorded else None
 
 
 def _wall_s(run: Path) -> float | None:
@@ -101,8 +100,7 @@ def rows(results: list[dict]) -> list[dict]:
             budget = int(meta["n_timesteps"]) * int(meta.get("action_repeat", 1))
             wall = _median([_wall_s(r) for r in runs])
             curves = [load_curve(r) for r in runs if (r / "learning_curve.json").is_file()]
-            reached = (steps_to_reach(summarize(curves)) if curves
-                       and len(group_curves(curves)) == 1 else None)
+            reached = steps_to_reach(summarize(curves)) if curves else None
             summary = tested.get((env_id, folder.name), {})
             out.append({
                 "env_id": env_id, "env": spec.name, "algo": meta.get("engine", "sb3") + " " + meta["algo"],

@@ -19,8 +19,7 @@ import glob
 import json
 from pathlib import Path
 
-from hopper_envs.eval.learning import (group_curves, load_curve, plot_curves, reach_target,
-                                       steps_to_reach, summarize)
+from hopper_envs.eval.learning import plot_curves, reach_target, steps_to_reach, summaries
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -64,14 +63,13 @@ def main(argv=None) -> int:
     if args.plot is None and args.json is None:
         p.error("nothing to write: give --plot FILE, --json FILE or both")
     try:
-        curves = [load_curve(run) for run in run_folders(args.runs)]
+        recipes = summaries(run_folders(args.runs), args.metric)
     except (ValueError, FileNotFoundError) as error:
         p.error(str(error))
-    summaries = [summarize(group, args.metric) for group in group_curves(curves).values()]
-    for s in summaries:
+    for s in recipes:
         if "headline" not in s and args.metric:
             p.error(f"--metric {args.metric!r}: not logged by every run of {s['variant']}")
-    for s in summaries:
+    for s in recipes:
         target, reached = reach_target(s), steps_to_reach(s)
         print(f"{s['env_id']} {s['variant']}: {len(s['runs'])} seeds, "
               f"{s['env_steps'][-1] if s['env_steps'] else 0:,} env steps evaluated"
@@ -79,8 +77,8 @@ def main(argv=None) -> int:
                   f"at {reached:,} env steps" if reached is not None else "not reached")))
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(summaries, indent=1) + "\n")
+        args.json.write_text(json.dumps(recipes, indent=1) + "\n")
         print(f"wrote {args.json}")
     if args.plot is not None:
-        print(f"wrote {plot_curves(summaries, args.plot)}")
+        print(f"wrote {plot_curves(recipes, args.plot)}")
     return 0

@@ -278,10 +278,9 @@ def main(argv=None) -> int:
             for pol in policies:
                 if isinstance(pol, policy_lib.SeedGroup):
                     curves.update(pol.learning_curves)
-            curve = learning.plot_curves([learning.summarize(group) for group in
-                                          learning.group_curves([learning.load_curve(
-                                              path.parent) for path in curves.values()]).values()],
-                                         plot_dir / "learning_curves.png") if curves else None
+            curve = learning.plot_curves(
+                learning.summaries([path.parent for path in curves.values()]),
+                plot_dir / "learning_curves.png") if curves else None
             for path in written + ([curve] if curve else []):
                 print(f"wrote {path}", file=sys.stderr)
         if env is not None:

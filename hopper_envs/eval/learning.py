@@ -137,6 +137,12 @@ def summarize(curves: list[RunCurve], metric: str | None = None) -> dict:
     return out
 
 
+def summaries(runs: list[Path], metric: str | None = None) -> list[dict]:
+    """``summarize`` of each recipe among the run folders ``runs`` (``group_curves``)."""
+    return [summarize(group, metric)
+            for group in group_curves([load_curve(run) for run in runs]).values()]
+
+
 def reach_target(summary: dict, success: float = 0.8) -> str | None:
     """What ``steps_to_reach`` looks for in ``summary``, in words (None: nothing)."""
     if "success" in summary:
