@@ -7,7 +7,7 @@ repository's top-level ``assets/`` folder; a wheel ships the same folder as
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 import mujoco
@@ -47,7 +47,9 @@ def model_path(xml_file: str | Path) -> Path:
 
 
 def load_model(xml_file: str | Path, locked_joints: Iterable[str] = (),
-               actuator_limits: Mapping[str, float] | None = None) -> mujoco.MjModel:
+               actuator_limits: Mapping[str, float] | None = None,
+               edit: Callable[[mujoco.MjSpec, mujoco.MjModel], None] | None = None,
+               ) -> mujoco.MjModel:
     """Compile ``xml_file``, welding the joints named in ``locked_joints`` at position 0.
 
     ``actuator_limits`` maps actuator names to a task limit ``L``: the actuator's
@@ -58,6 +60,9 @@ def load_model(xml_file: str | Path, locked_joints: Iterable[str] = (),
     the joint's reference position), together with the actuators that drive it. Keyframes
     are rewritten for the remaining joints, so ``model.key("stand")`` keeps its meaning.
 
+    ``edit(spec, authored)``, if given, edits the spec last, before it compiles
+    (``authored``: the model as the file gives it): realism's actuator models.
+
     Raises:
         FileNotFoundError: the model file does not exist.
         ValueError: ``locked_joints`` names a joint the model does not have, or
@@ -66,7 +71,7 @@ def load_model(xml_file: str | Path, locked_joints: Iterable[str] = (),
     path = model_path(xml_file)
     locked = tuple(locked_joints)
     limits = dict(actuator_limits or {})
-    if not locked and not limits:
+    if not locked and not limits and edit is None:
         return mujoco.MjModel.from_xml_path(str(path))
 
     spec = mujoco.MjSpec.from_file(str(path))
@@ -100,6 +105,8 @@ def load_model(xml_file: str | Path, locked_joints: Iterable[str] = (),
     for key in spec.keys:
         key.qpos = key_qpos[key.name]
         key.qvel = key_qvel[key.name]
+    if edit is not None:
+        edit(spec, full)
     return spec.compile()
 
 

@@ -13,10 +13,29 @@ from __future__ import annotations
 
 import math
 
+import mujoco
+import numpy as np
+
 from hopper_envs.ops import SCALAR
 
 #: below this norm a rotation's axis is undefined (MuJoCo's ``mjMINVAL``)
 _MINVAL = 1e-15
+
+
+def quat_from_axis_angle(axis, angle: float) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation by ``angle`` (rad) about unit ``axis``, as
+    an array (MuJoCo's ``mju_axisAngle2Quat``)."""
+    quat = np.empty(4)
+    mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, dtype=float), float(angle))
+    return quat
+
+
+def quat_multiply(a, b) -> np.ndarray:
+    """The quaternion product ``a * b`` of two arrays, as an array (MuJoCo's
+    ``mju_mulQuat``; ``multiply`` is the same on components)."""
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, a, b)
+    return out
 
 
 def norm3(v, ops=SCALAR):

@@ -7,10 +7,10 @@ import dataclasses
 import math
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from hopper_envs import quaternion, rewards
+from hopper_envs.quaternion import quat_from_axis_angle, quat_multiply
 from hopper_envs.analytic.tail3d import tail_from_motor
 from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayout, ObsField,
                                    check_command_value, check_nonnegative, check_positive,
@@ -39,20 +39,6 @@ _OBSERVATION = ObservationLayout(
     ObsField("attitude_error", "rad", tuple(f"attitude_error_{a}" for a in _XYZ)),
     ("target_angle", "rad"), ("time_left", "s"),
 )
-
-
-def quat_from_axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation by ``angle`` (rad) about unit ``axis``."""
-    quat = np.empty(4)
-    mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, dtype=float), float(angle))
-    return quat
-
-
-def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Quaternion product a * b."""
-    out = np.empty(4)
-    mujoco.mju_mulQuat(out, a, b)
-    return out
 
 
 @dataclasses.dataclass
@@ -194,11 +180,19 @@ class TailReorient3DEnv(HopperEnvBase):
     - v0: initial version (hopper_envs 0.1.0).
     """
 
+    #: the robot, for its realism presets (``hopper_envs.realism.presets``)
+    robot = "tail3d"
+
     start_keyframe = "flight"
     default_camera_name = "track"
     command_name = "target_angle"
     reward_term_names = ("attitude", "ctrl", "joint_limit", "terminal")
     observation_layout = _OBSERVATION
+    #: observation field -> sensor class of the measured fields (``realism``); the
+    #: others (commands, clocks, counters) are exact
+    sensor_classes = {"body_rotation": "imu_attitude", "body_angular_velocity": "imu_rate",
+        "tail_state": "encoder", "tail_rates": "encoder_rate",
+        "attitude_error": "imu_attitude"}
 
     def __init__(
         self,
