@@ -194,10 +194,20 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
       later (0 by default: the same rewards as before).
     """
 
+    #: the robot, for its realism presets (``hopper_envs.realism.presets``)
+    robot = "rabbit"
+
     start_keyframe = "gait_start"
     command_name = "target_speed"
     reward_term_names = ("speed", "upright", "torque", "alive", "fall")
     observation_layout = _OBSERVATION
+    #: observation field -> sensor class of the measured fields (``realism``); the
+    #: others (commands, clocks, counters) are exact
+    sensor_classes = {"joint_angles": "encoder", "joint_rates": "encoder_rate",
+        "torso_pitch": "imu_attitude", "torso_pitch_rate": "imu_rate",
+        "hip_height": "position_estimate", "hip_x_velocity": "velocity_estimate",
+        "hip_z_velocity": "velocity_estimate", "stance_leg": "contact",
+        "forward_velocity_filtered": "velocity_estimate"}
 
     def __init__(
         self,

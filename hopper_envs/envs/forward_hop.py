@@ -167,6 +167,14 @@ class ForwardHopEnv(TailedHopperEnv):
     command_name = "target_speed"
     reward_term_names = ("speed", "upright", "alive", "ctrl", "fall")
     observation_layout = _OBSERVATION
+    #: observation field -> sensor class of the measured fields (``realism``); the
+    #: others (commands, clocks, counters) are exact
+    sensor_classes = {"torso_height": "position_estimate",
+        "forward_velocity_filtered": "velocity_estimate",
+        "torso_z_velocity": "velocity_estimate", "body_pitch": "imu_attitude",
+        "body_pitch_rate": "imu_rate", "hip_angle": "encoder", "hip_rate": "encoder_rate",
+        "leg_deflection": "encoder", "leg_rate": "encoder_rate", "tail_angle": "encoder",
+        "tail_rate": "encoder_rate", "foot_contact": "contact"}
     state_type = ForwardHopState
 
     def __init__(

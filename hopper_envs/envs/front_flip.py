@@ -184,6 +184,16 @@ class FrontFlipEnv(TailedHopperEnv):
     command_name = None
     reward_term_names = ("rotation", "landing", "hops", "alive", "ctrl", "fall")
     observation_layout = _OBSERVATION
+    #: observation field -> sensor class of the measured fields (``realism``); the
+    #: others (commands, clocks, counters) are exact
+    sensor_classes = {"torso_height": "position_estimate",
+        "forward_velocity": "velocity_estimate", "torso_z_velocity": "velocity_estimate",
+        "body_pitch": "imu_attitude", "body_pitch_rate": "imu_rate",
+        "upright_error": "imu_attitude", "hip_angle": "encoder", "hip_rate": "encoder_rate",
+        "leg_deflection": "encoder", "leg_rate": "encoder_rate", "tail_angle": "encoder",
+        "tail_rate": "encoder_rate", "tail_retraction": "encoder",
+        "tail_retraction_rate": "encoder_rate", "foot_contact": "contact",
+        "flip_angle": "imu_attitude", "apex_estimate": "position_estimate"}
     state_type = FrontFlipState
 
     def __init__(

@@ -57,6 +57,9 @@ class TailedHopperEnv(ScalarCommandMixin, HopperEnvBase):
     ``init_task`` fills in).
     """
 
+    #: the robot, for its realism presets (``hopper_envs.realism.presets``)
+    robot = "tailed_hopper"
+
     #: the class of ``task_state``
     state_type: type[TailedHopperState] = TailedHopperState
 

@@ -115,6 +115,12 @@ class VerticalHopEnv(TailedHopperEnv):
     command_name = "target_height"
     reward_term_names = ("apex", "alive", "ctrl")
     observation_layout = _OBSERVATION
+    #: observation field -> sensor class of the measured fields (``realism``); the
+    #: others (commands, clocks, counters) are exact
+    sensor_classes = {"torso_height": "position_estimate",
+        "torso_z_velocity": "velocity_estimate", "leg_deflection": "encoder",
+        "leg_rate": "encoder_rate", "tail_angle": "encoder", "tail_rate": "encoder_rate",
+        "foot_contact": "contact", "apex_estimate": "position_estimate"}
 
     def __init__(
         self,
