@@ -10,6 +10,11 @@
 * the simulation step and fault detection: MuJoCo's automatic reset after a diverged
   step, or a non-finite state, ends the episode with ``info["physics_error"]``;
 * the reward dictionary: ``reward == sum(info["reward_<term>"])`` exactly;
+* ``step`` as ``begin_step`` (the action check, the controls), ``mj_step`` and
+  ``end_step`` (the fault, ``update_task``, then the observation, reward, termination and
+  info): its pieces are ``hopper_envs.envs.step``'s, which the native vector env runs on
+  its batch view, and its looped path calls ``begin_step`` and ``end_step`` around the
+  batch's physics;
 * keyframe + seeded-noise resets, ``reset(options=...)`` validation, and pickling that
   keeps the full simulation state, the task state and the random generator;
 * the observation's layout: a task declares its named fields once
@@ -38,6 +43,8 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
 from hopper_envs._assets import load_model, model_path
+from hopper_envs.envs.step import (bad_state_warnings, clip_action, diverged,
+                                   divergence_message, finish_step, reward_keys, step_info)
 from hopper_envs.envs.task import Task
 from hopper_envs.ops import SCALAR
 
@@ -207,7 +214,7 @@ class HopperEnvBase(Task, MujocoEnv):
         self._ctrl = self.data.ctrl
         self._ctrl_center_list = self._ctrl_center.tolist()
         self._ctrl_half_list = self._ctrl_half.tolist()
-        self._reward_keys = tuple(f"reward_{name}" for name in self.reward_term_names)
+        self._reward_keys = reward_keys(self.reward_term_names)
         self._min_advance = (self.frame_skip - 0.5) * self.model.opt.timestep
         self._action_shape = (self.model.nu,)
         self._last_action = (0.0,) * self.model.nu
@@ -266,84 +273,55 @@ class HopperEnvBase(Task, MujocoEnv):
 
     # -- step ----------------------------------------------------------------------------
     def step(self, action):
-        clipped, t0, n_bad = self._begin_step(action)
+        clipped, t0, n_bad = self.begin_step(action)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
-        return self._end_step(clipped, t0, n_bad)
+        return self.end_step(clipped, t0, n_bad)
 
-    def _begin_step(self, action) -> tuple[tuple[float, ...], float, int]:
-        """Check the action and write the controls; return the clipped action, the clock
-        and the bad-state warning count before the physics (a looped vector env steps the
-        physics in its batch between ``_begin_step`` and ``_end_step``)."""
-        clipped = self._validate_action(action)
-        ctrl = self._ctrl
+    def begin_step(self, action) -> tuple[tuple[float, ...], float, int]:
+        """The first half of ``step``, before the physics: check the action
+        (``clip_action``) and write the controls. Returns what ``end_step`` takes: the
+        clipped action, the clock and, in an episode's first step, the bad-state warning
+        count (else 0). A looped vector env steps the physics in its batch between the
+        two."""
+        clipped = clip_action(action, self._action_shape)
+        ctrl, center, half = self._ctrl, self._ctrl_center_list, self._ctrl_half_list
         for i, a in enumerate(clipped):
-            ctrl[i] = self._ctrl_center_list[i] + self._ctrl_half_list[i] * a
+            ctrl[i] = center[i] + half[i] * a
         self._last_action = clipped
         t0 = self.data.time
-        return clipped, t0, self._bad_state_warnings() if t0 < self._min_advance else 0
+        return clipped, t0, (bad_state_warnings(self.data.warning.number)
+                             if t0 < self._min_advance else 0)
 
-    def _end_step(self, clipped: tuple[float, ...], t0: float, n_bad: int):
-        """Everything of ``step`` after the physics: faults, task update, observation,
-        reward terms, termination and info."""
-        # a step that did not advance the clock diverged
-        error = None if self.data.time >= t0 + self._min_advance else self._divergence()
-        if error is None and t0 < self._min_advance and self._bad_state_warnings() != n_bad:
-            error = self._divergence()  # diverged in the first physics step after t = 0
+    def end_step(self, clipped: tuple[float, ...], t0: float, n_bad: int):
+        """The second half of ``step``, after the physics: the physics fault
+        (``diverged``), ``update_task``, then ``finish_step``; returns ``step``'s
+        five-tuple. A failed step returns the previous observation."""
+        min_advance = self._min_advance
+        n_bad_after = (bad_state_warnings(self.data.warning.number)
+                       if t0 < min_advance else 0)
+        error = (self._divergence() if diverged(self.data.time, t0, min_advance, n_bad,
+                                                n_bad_after) else None)
         self.update_task()
-        observation = self.observe() if error is None else self._obs.copy()
-        terms = self.reward_terms(clipped, healthy=error is None)
-        reward = sum(terms.values())
-        terminated = error is not None or self.is_terminated()
-        info = self.task_info()
-        info.update(zip(self._reward_keys, terms.values()))
-        info["physics_error"] = error
+        observation, reward, terminated, info = finish_step(
+            self, clipped, error is None, error, self._reward_keys, error is None)
+        if observation is None:
+            observation = self._obs.copy()
         self._obs = observation
         if self.render_mode == "human":
             self.render()
         return observation, reward, terminated, False, info
 
-    def _validate_action(self, action) -> tuple[float, ...]:
-        if type(action) is np.ndarray and action.dtype.kind == "f":
-            array = action  # the common case, without a copy
-        else:
-            try:
-                array = np.asarray(action, dtype=np.float64)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(
-                    f"action must be numeric with shape {self._action_shape}: {exc}") from exc
-        if array.shape != self._action_shape:
-            raise ValueError(
-                f"action has shape {array.shape}, expected {self._action_shape}")
-        values = array.tolist()
-        if not all(map(math.isfinite, values)):
-            raise ValueError(f"action must be finite, got {values}")
-        return tuple([-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in values])
-
     def _divergence(self) -> str:
-        """Describe a diverged step.
-
-        MuJoCo checks every step for NaN, inf or magnitudes above ``mjMAXVAL`` in qpos,
-        qvel and qacc; on a hit it warns and resets ``mjData``, which sets the time back
-        to 0. A step that does not advance the clock by ``frame_skip`` steps therefore
-        diverged; the env reports it instead of continuing from the reset state. (MuJoCo
-        integrates the step it reset in, so from t = 0 the clock alone cannot tell: the
-        first control step of an episode also compares MuJoCo's warning counters.)
-        """
+        """``info["physics_error"]`` of a diverged step (``diverged``: MuJoCo reset the
+        simulation, setting its clock back to 0), from MuJoCo's warning counters."""
         return divergence_message(self.data.warning.number)
-
-    def _bad_state_warnings(self) -> int:
-        number = self.data.warning.number
-        return int(number[mujoco.mjtWarning.mjWARN_BADQACC]
-                   + number[mujoco.mjtWarning.mjWARN_BADQPOS]
-                   + number[mujoco.mjtWarning.mjWARN_BADQVEL])
 
     # -- reset ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         self.reset_state(seed, options)
         self._obs = self.observe()
-        info = self.task_info()
-        info.update((key, 0.0) for key in self._reward_keys)
-        info["physics_error"] = None
+        info = step_info(self.task_info(), self._reward_keys, (0.0,) * len(self._reward_keys),
+                         None)
         if self.render_mode == "human":
             self.render()
         return self._obs, info
@@ -413,14 +391,6 @@ class ScalarCommandMixin:
         value = check_command_value(self.command_name, options[self.command_name], low, high,
                                     f"(the env's {self.command_name}_range)")
         return {self.command_name: value}
-
-
-def divergence_message(warning_numbers) -> str:
-    """``info["physics_error"]`` of a diverged step, from MuJoCo's warning counters (one
-    per ``mjtWarning``)."""
-    summary = {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(warning_numbers) if n}
-    return ("MuJoCo diverged and reset the simulation (bad qpos, qvel or qacc); "
-            f"warnings: {summary}")
 
 
 def check_positive_int(name: str, value, allow_none: bool = False) -> None:

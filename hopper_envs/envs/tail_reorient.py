@@ -17,6 +17,7 @@ from hopper_envs.envs.base import (DEFAULT_SIZE, HopperEnvBase, ObservationLayou
                                    check_reset_options)
 from hopper_envs.envs.task import TaskState
 from hopper_envs.envs.batch_state import batch_copy
+from hopper_envs.envs.step import clip_action
 from hopper_envs.physics.tail3d import TAIL_JOINTS, BatchTail3DPhysics, Tail3DPhysics
 from hopper_envs.envs.vector import vector_env_class
 
@@ -345,20 +346,19 @@ class TailReorient3DEnv(HopperEnvBase):
         p.set_linear_velocity(np.array([0.0, 0.0, rise]))
 
     # -- actions -------------------------------------------------------------------------
-    def _begin_step(self, action):
+    def begin_step(self, action):
         if not self._motor_actions:
-            return super()._begin_step(action)
-        clipped = self._validate_action(action)
-        pitch, yaw = self._tail_from_motor_action(clipped)
-        half = self.physics.tail_range[_HINGES, 1]
-        return super()._begin_step(np.array([pitch / half[0], yaw / half[1], clipped[2]]))
+            return super().begin_step(action)
+        clipped = clip_action(action, self._action_shape)
+        return super().begin_step(np.array([*self._hinge_actions(clipped), clipped[2]]))
 
-    def _tail_from_motor_action(self, action) -> tuple[float, float]:
+    def _hinge_actions(self, action) -> tuple[float, float]:
+        """The hinges' (pitch, yaw) normalised actions of the motor action ``action``."""
         half = self.physics.tail_range[_HINGES, 1]
         pitch, yaw = tail_from_motor(action[0] * half[0], action[1] * half[1],
                                      self._mechanism_ratio)
-        return (float(np.clip(pitch, -half[0], half[0])),
-                float(np.clip(yaw, -half[1], half[1])))
+        return (float(np.clip(pitch, -half[0], half[0])) / half[0],
+                float(np.clip(yaw, -half[1], half[1])) / half[1])
 
     # -- task state ----------------------------------------------------------------------
     def setup_task(self) -> None:

@@ -31,15 +31,16 @@ class LoopedSteps:
 
     def _step_looped(self, actions: np.ndarray):
         """One step with each sub-env's task logic run by its own single env: the single
-        env's ``_begin_step`` (its controls), one batch call, then a copy of the simulation
-        back into the single env and its ``_end_step``."""
+        env's ``begin_step`` (its action check and controls; ``actions`` are clipped
+        already, which leaves them as they are), one batch call, then a copy of the
+        simulation back into the single env and its ``end_step``."""
         n, bound = self.num_envs, self._bound
         resetting = self._autoreset & self._active
         stepping = np.flatnonzero(~self._autoreset & self._active)
         begun = {}
         for i in stepping:
             env = self.envs[i]
-            begun[i] = env._begin_step(actions[i])
+            begun[i] = env.begin_step(actions[i])
             for name in INPUT_FIELDS:
                 bound[name][i] = getattr(env.data, name)
         failed: dict[int, str] = {}
@@ -55,7 +56,7 @@ class LoopedSteps:
         for i in stepping:
             env = self.envs[i]
             self.batch.get_data(int(i), env.data)
-            obs[i], reward[i], terminated[i], _, self._infos[i] = env._end_step(*begun[i])
+            obs[i], reward[i], terminated[i], _, self._infos[i] = env.end_step(*begun[i])
             if i in failed:
                 terminated[i] = True
                 self._infos[i] = {**self._infos[i], "physics_error": failed[i]}
