@@ -18,6 +18,17 @@ reproduces ``num_envs`` single envs bit for bit, seeded as Gymnasium seeds sub-e
 (``reset(seed=s)`` gives sub-env ``i`` the seed ``s + i``): ``tests/test_vector.py`` checks
 it for every task with a native vector env.
 
+Nor is the step written twice: the action check (``clip_action``), the divergence check
+(``diverged``) and the step's finish after ``update_task`` (``finish_step``: the
+observation, the reward terms and their sum, the termination and the info, assembled by
+``step_info``) are ``hopper_envs.envs.step``'s, which the single env runs on floats. The
+vector env's own part is the batch call (a ``mujoco.batch.SimulationError`` is a failed
+sub-env), the autoresets between ``update_task`` and the finish, its row masks (a sub-env
+reset in the step returns its first observation and an idle one its last, both with no
+reward; a failed one returns its last observation) and the info's ``(num_envs,)``
+columns. Looped, each sub-env's single env runs its own ``begin_step`` and ``end_step``
+around the batch call (``hopper_envs.envs.vector_looped``).
+
 Gymnasium semantics per sub-env, as ``SyncVectorEnv`` over ``gym.make`` gives them:
 
 * autoreset ``NEXT_STEP`` (declared in ``metadata["autoreset_mode"]``: the step after an
@@ -42,6 +53,7 @@ Gymnasium semantics per sub-env, as ``SyncVectorEnv`` over ``gym.make`` gives th
 from __future__ import annotations
 
 import os
+from functools import partial
 from typing import Any
 
 import mujoco
@@ -50,9 +62,10 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from hopper_envs.envs.base import (HopperEnvBase, check_bool_mask, check_positive_int,
-                                   divergence_message)
+from hopper_envs.envs.base import HopperEnvBase, check_bool_mask, check_positive_int
 from hopper_envs.envs.batch_state import RowWriter, stack
+from hopper_envs.envs.step import (bad_state_warnings, clip_action, diverged,
+                                   divergence_message, finish_step, reward_keys, step_info)
 from hopper_envs.envs.vector_looped import LoopedSteps, info_column
 from hopper_envs.envs.vector_render import BatchRendering
 
@@ -63,8 +76,6 @@ _STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_
 #: threaded call costs more than single calls whenever the thread it wakes has to wait for
 #: a core (on 2 cores, with training beside it), and for more it pays off
 _FORWARD_ONE_BY_ONE = 2
-_BAD_STATE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
-              int(mujoco.mjtWarning.mjWARN_BADQVEL)]
 
 
 class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
@@ -119,6 +130,7 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
         self.action_space = batch_space(first.action_space, self.num_envs)
         self.metadata = {**self.metadata, "render_fps": first.metadata["render_fps"]}
         self.reward_term_names = first.reward_term_names
+        self._reward_keys = reward_keys(self.reward_term_names)
         self.per_env_models = first.randomizes_model()  #: one model per sub-env (randomised)
 
         has_view = type(first).batch_view is not HopperEnvBase.batch_view
@@ -223,9 +235,9 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
             return self._obs.copy(), self._stack_infos(self._infos)
         view = self._view
         self._obs = _obs_rows(view.observe(), self.num_envs)
-        info = self._info(view.task_info(), dict.fromkeys(self.reward_term_names, 0.0),
-                          self._no_errors.copy())
-        return self._obs.copy(), info
+        info = step_info(view.task_info(), self._reward_keys, (0.0,) * len(self._reward_keys),
+                         self._no_errors.copy())
+        return self._obs.copy(), self._info(info)
 
     def _reset_ids(self, ids, seeds, options) -> dict[int, tuple]:
         """Reset the sub-envs ``ids`` through their single envs and copy them in; return
@@ -271,9 +283,9 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
         ``RuntimeError`` before the first ``reset``."""
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        array, clipped = self._validate(actions)
+        clipped = clip_action(actions, (self.num_envs, self._nu))
         if self.looped:
-            return self._step_looped(array)
+            return self._step_looped(clipped)
         n = self.num_envs
         if self._all_active:  # the common case: no mask to apply
             idle, resetting = None, self._autoreset
@@ -289,9 +301,8 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
         t0 = self._time.copy()
         # a sub-env in its first physics step after t = 0 also compares MuJoCo's warning
         # counters (as the single env does); read them only when there is one
-        fresh = t0 < self._min_advance
-        check_fresh = bool(fresh.any())
-        bad0 = self._bad_state_warnings() if check_fresh else None
+        check_fresh = bool((t0 < self._min_advance).any())
+        bad0 = self._bad_state_warnings() if check_fresh else 0
         errors = None  # the sub-envs' physics errors, built when there is one
         if ids is None or len(ids):
             try:
@@ -301,14 +312,12 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
                 for sim in exc.ids:
                     errors[sim] = f"MuJoCo error: {self.batch.error(int(sim))}"
         self._sync()
-        late = self._time < t0 + self._min_advance
-        if check_fresh:
-            late |= fresh & (self._bad_state_warnings() != bad0)
-        diverged = stepping & late
-        if diverged.any():
+        late = stepping & diverged(self._time, t0, self._min_advance, bad0,
+                                   self._bad_state_warnings() if check_fresh else 0)
+        if late.any():
             if errors is None:
                 errors = self._no_errors.copy()
-            for sim in np.flatnonzero(diverged):
+            for sim in np.flatnonzero(late):
                 if errors[sim] is None:
                     errors[sim] = self._divergence(int(sim))
         if errors is None:
@@ -318,28 +327,21 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
             failed = errors != None  # noqa: E711 (elementwise on an object array)
             healthy = ~failed
 
-        view = self._view
-        view.update_task()
+        self._view.update_task()
         if any_reset:
             self._reset_ids(np.flatnonzero(resetting), [None] * n, None)
-        observation = _obs_rows(view.observe(), n)
+        rows = partial(_reward_rows, n, stepping if any_reset or any_idle else None)
+        columns, reward, ended, info = finish_step(self._view, clipped, healthy, errors,
+                                                   self._reward_keys, True, rows)
+        observation = _obs_rows(columns, n)
         if failed is not None:
             observation[failed] = self._obs[failed]
         if any_idle:
             observation[idle] = self._obs[idle]
-        terms = view.reward_terms(clipped, healthy=healthy)
-        if any_reset or any_idle:  # no reward where a sub-env did not step
-            terms = {k: np.where(stepping, v, 0.0) for k, v in terms.items()}
-        else:
-            terms = {k: _rows(v, n) for k, v in terms.items()}
-        reward = sum(terms.values())
-        ended = view.is_terminated()
-        terminated, truncated = self._end_flags(
-            ended if failed is None else failed | ended, stepping, any_reset)
-        info = self._info(view.task_info(), terms, errors)
+        terminated, truncated = self._end_flags(ended, stepping, any_reset)
         self._obs = observation
         return (observation.copy(), np.asarray(reward, dtype=np.float64), terminated,
-                truncated, info)
+                truncated, self._info(info))
 
     def _end_flags(self, terminated: np.ndarray, stepping: np.ndarray,
                    any_reset: bool = True):
@@ -358,59 +360,36 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
             self._active, ended, self._autoreset)
         return terminated, truncated
 
-    def _validate(self, actions) -> tuple[np.ndarray, np.ndarray]:
-        """The actions as float64 ``(num_envs, nu)``, and clipped to [-1, 1]. A scalar
-        raises ``TypeError`` (``SyncVectorEnv`` cannot iterate over it), any other bad
-        action ``ValueError`` (too few or too many rows, as ``SyncVectorEnv``)."""
-        shape = (self.num_envs, self._nu)
-        try:
-            array = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"actions must be numeric with shape {shape}: {exc}") from exc
-        if array.shape != shape:
-            if array.ndim == 0:
-                raise TypeError(f"actions must be an array of shape {shape}, one row per "
-                                f"sub-env; got the scalar {actions!r}")
-            raise ValueError(f"actions have shape {array.shape}, expected {shape}")
-        if not np.isfinite(array).all():
-            bad = sorted(set(np.flatnonzero(~np.isfinite(array).all(axis=1)).tolist()))
-            raise ValueError(f"actions must be finite; sub-envs {bad} are not")
-        return array, np.minimum(np.maximum(array, -1.0), 1.0)  # np.clip, but faster
-
     def _bad_state_warnings(self) -> np.ndarray:
-        return self.batch.warning[:, _BAD_STATE, 1].sum(axis=1)
+        return bad_state_warnings(self.batch.warning[:, :, 1].T)
 
     def _divergence(self, sim: int) -> str:
         return divergence_message(self.batch.warning[sim, :, 1])
 
-    def _info(self, task: dict[str, Any], rewards: dict[str, Any],
-              errors: np.ndarray) -> dict[str, Any]:
-        """The step's info: the task's and the reward terms' (``rewards`` by term name,
-        reported as ``reward_<term>``) values as ``(num_envs,)`` arrays (copies: the task
-        state's arrays stay the env's own; the float ones are the rows of one new array),
-        each with its ``_<key>`` mask, and the physics errors. The masks are one all-True
+    def _info(self, entries: dict[str, Any]) -> dict[str, Any]:
+        """The step's (or the reset's) info from the batch view's ``entries`` (``step_info``:
+        the task's, the reward terms', the physics errors): each value as a ``(num_envs,)``
+        array (copies: the task state's arrays stay the env's own; the float ones are the
+        rows of one new array), each with its ``_<key>`` mask. The masks are one all-True
         array, new in each info."""
         info: dict[str, Any] = {}
         mask, n = np.ones(self.num_envs, dtype=bool), self.num_envs
         floats, float_keys = [], []
-        for items, prefix in ((task.items(), ""), (rewards.items(), "reward_")):
-            for key, value in items:
-                key = prefix + key
-                if type(value) is not np.ndarray or value.shape[:1] != (n,):
-                    info[key] = (np.full(n, value) if isinstance(value, (int, float, np.number))
-                                 else info_column([value] * n))
-                elif value.dtype == np.float64 and value.ndim == 1:
-                    info[key] = None  # its row of the copy below, in the keys' order
-                    floats.append(value)
-                    float_keys.append(key)
-                elif value.dtype.kind == "U":  # strings: objects, as VectorEnv._add_info
-                    info[key] = value.astype(object)
-                else:
-                    info[key] = value.copy()
-                info["_" + key] = mask
+        for key, value in entries.items():
+            if type(value) is not np.ndarray or value.shape[:1] != (n,):
+                info[key] = (np.full(n, value) if isinstance(value, (int, float, np.number))
+                             else info_column([value] * n))
+            elif value.dtype == np.float64 and value.ndim == 1:
+                info[key] = None  # its row of the copy below, in the keys' order
+                floats.append(value)
+                float_keys.append(key)
+            elif value.dtype.kind == "U":  # strings: objects, as VectorEnv._add_info
+                info[key] = value.astype(object)
+            else:
+                info[key] = value.copy()
+            info["_" + key] = mask
         if floats:
             info.update(zip(float_keys, np.array(floats)))
-        info["physics_error"], info["_physics_error"] = errors, mask
         return info
 
     def close_extras(self, **kwargs) -> None:
@@ -459,6 +438,15 @@ def check_reset_mask(mask, num_envs: int) -> np.ndarray:
         raise ValueError("`options['reset_mask']` must contain a boolean array with at "
                          f"least one True value, got reset_mask={mask}")
     return mask
+
+
+def _reward_rows(num_envs: int, stepping: np.ndarray | None,
+                 terms: dict[str, Any]) -> dict[str, np.ndarray]:
+    """The reward terms as ``(num_envs,)`` floats, 0 where a sub-env did not step
+    (``stepping``; None: every sub-env stepped)."""
+    if stepping is not None:
+        return {k: np.where(stepping, v, 0.0) for k, v in terms.items()}
+    return {k: _rows(v, num_envs) for k, v in terms.items()}
 
 
 def _rows(value, num_envs: int) -> np.ndarray:
