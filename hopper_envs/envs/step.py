@@ -107,9 +107,10 @@ def diverged(time, time_before, min_advance: float, warnings_before=0, warnings=
         time: the clock after the step: a float, or a vector env's ``(num_envs,)``.
         time_before: the clock before it.
         min_advance: the least advance of a step that did not diverge, s.
-        warnings_before, warnings: the bad-state warning counts (``bad_state_warnings``)
-            before and after the step, read only where ``time_before < min_advance``
-            (elsewhere any equal values, 0 by default).
+        warnings_before: the bad-state warning count (``bad_state_warnings``) before the
+            step. It counts only where ``time_before < min_advance``, so an env reads the
+            counters only when a step starts there (else it passes 0, the default).
+        warnings: the count after the step, likewise.
 
     Returns:
         A bool, or a ``(num_envs,)`` bool array.
