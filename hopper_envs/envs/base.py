@@ -302,8 +302,9 @@ class HopperEnvBase(Task, MujocoEnv):
         error = (self._divergence() if diverged(self.data.time, t0, min_advance, n_bad,
                                                 n_bad_after) else None)
         self.update_task()
+        healthy = error is None
         observation, reward, terminated, info = finish_step(
-            self, clipped, error is None, error, self._reward_keys, error is None)
+            self, clipped, healthy, error, self._reward_keys, healthy)
         if observation is None:
             observation = self._obs.copy()
         self._obs = observation
