@@ -77,6 +77,10 @@ def load_model(xml_file: str | Path, locked_joints: Iterable[str] = (),
     spec = mujoco.MjSpec.from_file(str(path))
     full = spec.compile()
     _set_actuator_limits(spec, full, limits)
+    if not locked:
+        if edit is not None:
+            edit(spec, full)
+        return spec.compile()
     names = [full.joint(j).name for j in range(full.njnt)]
     unknown = sorted(set(locked) - set(names))
     if unknown:

@@ -45,6 +45,7 @@ from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from hopper_envs._assets import load_model, model_path
 from hopper_envs.envs.step import (bad_state_warnings, clip_action, diverged,
                                    divergence_message, finish_step, reward_keys, step_info)
+from hopper_envs.envs.realistic import RealismHooks
 from hopper_envs.envs.task import Task
 from hopper_envs.ops import SCALAR
 
@@ -132,7 +133,7 @@ class ObservationLayout:
         return f"ObservationLayout({', '.join(f.name for f in self.fields)})"
 
 
-class HopperEnvBase(Task, MujocoEnv):
+class HopperEnvBase(RealismHooks, Task, MujocoEnv):
     """Base class: see the module docstring. Not registered by itself."""
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array", "rgbd_tuple"]}
@@ -179,6 +180,7 @@ class HopperEnvBase(Task, MujocoEnv):
         default_camera_config: dict[str, float] | None = None,
         actuator_limits: dict[str, float] | None = None,
         camera_id: int | None = None,
+        realism: Any = "ideal",
     ):
         check_positive_int("frame_skip", frame_skip)
         check_nonnegative("reset_noise_scale", reset_noise_scale)
@@ -199,6 +201,7 @@ class HopperEnvBase(Task, MujocoEnv):
         self._actuator_limits = dict(actuator_limits or {})
         path = model_path(xml_file)  # fails here, naming xml_file, if it does not exist
         self._reset_noise_scale = float(reset_noise_scale)
+        self.setup_realism(realism)  # RealismError, naming the bad part, before the model
 
         MujocoEnv.__init__(
             self, str(path), int(frame_skip), observation_space=None,
@@ -224,6 +227,7 @@ class HopperEnvBase(Task, MujocoEnv):
         #: the state an episode starts from before its noise (Gymnasium's ``init_qpos`` and
         #: ``init_qvel``): with ``reset_noise_scale=0`` a reset starts exactly there
         self.init_qpos, self.init_qvel = self.start_state()
+        self.finish_realism_setup()
         self._obs = self.observe()
         if self._obs.shape != (len(self.observation_layout),):
             raise RuntimeError(
@@ -234,7 +238,8 @@ class HopperEnvBase(Task, MujocoEnv):
 
     # -- model ---------------------------------------------------------------------------
     def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
-        model = load_model(self._xml_file, self.locked_joints, self._actuator_limits)
+        model = load_model(self._xml_file, self.locked_joints, self._actuator_limits,
+                           self.edit_model_spec if self.realism_enabled else None)
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
         return model, mujoco.MjData(model)
@@ -307,6 +312,10 @@ class HopperEnvBase(Task, MujocoEnv):
             self, clipped, healthy, error, self._reward_keys, healthy)
         if observation is None:
             observation = self._obs.copy()
+        elif self.sensor_model is not None:
+            observation = self.measure(observation)
+        if self.realism_enabled:
+            info["realism"] = self.realism_info()
         self._obs = observation
         if self.render_mode == "human":
             self.render()
@@ -320,9 +329,11 @@ class HopperEnvBase(Task, MujocoEnv):
     # -- reset ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         self.reset_state(seed, options)
-        self._obs = self.observe()
+        self._obs = self.measure(self.observe(), first=True)
         info = step_info(self.task_info(), self._reward_keys, (0.0,) * len(self._reward_keys),
                          None)
+        if self.realism_enabled:
+            info["realism"] = self.realism_info()
         if self.render_mode == "human":
             self.render()
         return self._obs, info
@@ -338,10 +349,12 @@ class HopperEnvBase(Task, MujocoEnv):
         if command is None:
             command = self.sample_command()
         self.randomize_dynamics()
+        self.draw_actuators(seeded=seed is not None)
         self.apply_reset_noise()
         mujoco.mj_forward(self.model, self.data)
         self._last_action = (0.0,) * self.model.nu
         self.init_task(command)
+        self.reset_sensors()
 
     def apply_reset_noise(self) -> None:
         """The start state's noise: uniform in ``[-reset_noise_scale, reset_noise_scale]`` on

@@ -238,6 +238,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
         camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
         camera_id: int | None = None,
+        realism: Any = "ideal",
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         self._command_range = check_range("target_speed_range", target_speed_range, 0.0)
@@ -269,6 +270,7 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
             xml_file=xml_file, frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
             render_mode=render_mode, width=width, height=height, camera_name=camera_name,
             default_camera_config=default_camera_config, camera_id=camera_id,
+            realism=realism,
         )
 
     @property

@@ -204,6 +204,7 @@ class ForwardHopEnv(TailedHopperEnv):
         camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
         camera_id: int | None = None,
+        realism: Any = "ideal",
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         target_speed_range = check_range("target_speed_range", target_speed_range)
@@ -230,7 +231,7 @@ class ForwardHopEnv(TailedHopperEnv):
                 reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
                 height=height, camera_name=camera_name,
                 default_camera_config=default_camera_config, camera_id=camera_id,
-                actuator_limits={"hip": hip_torque_limit},
+                realism=realism, actuator_limits={"hip": hip_torque_limit},
             )
         except ValueError as exc:
             if "actuator_limits" not in str(exc):

@@ -216,6 +216,7 @@ class FrontFlipEnv(TailedHopperEnv):
         camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
         camera_id: int | None = None,
+        realism: Any = "ideal",
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         for name in ("rotation_weight", "landing_weight", "hop_weight", "healthy_reward",
@@ -233,6 +234,7 @@ class FrontFlipEnv(TailedHopperEnv):
             reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
             height=height, camera_name=camera_name,
             default_camera_config=default_camera_config, camera_id=camera_id,
+            realism=realism,
         )
 
     # -- task state ----------------------------------------------------------------------

@@ -218,6 +218,7 @@ class TailReorient3DEnv(HopperEnvBase):
         camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
         camera_id: int | None = None,
+        realism: Any = "ideal",
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         check_positive("flight_duration", flight_duration)
@@ -255,6 +256,7 @@ class TailReorient3DEnv(HopperEnvBase):
             xml_file=xml_file, frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
             render_mode=render_mode, width=width, height=height, camera_name=camera_name,
             default_camera_config=default_camera_config, camera_id=camera_id,
+            realism=realism,
         )
 
     # -- model ---------------------------------------------------------------------------

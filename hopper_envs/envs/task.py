@@ -150,6 +150,13 @@ class Task(abc.ABC):
         action (``restore`` hands a copy of it to ``after_restore``)."""
         return {}
 
+    def realism_snapshot(self) -> Any:
+        """The episode's realism state, for a snapshot (None: the env has none)."""
+        return None
+
+    def restore_realism(self, state: Any) -> None:
+        """Take back ``realism_snapshot``'s state (and re-apply its draw to the model)."""
+
     def after_restore(self, extra: dict[str, Any]) -> None:
         """After ``restore`` set the physics and ``task_state``: re-apply to the model what
         the state implies, re-derive what is read from the physics, take back ``extra``
@@ -200,7 +207,7 @@ class Task(abc.ABC):
         return {"physics": physics, "sensordata": self.data.sensordata.copy(),
                 "np_random": rng, "np_random_seed": self._np_random_seed,
                 "task": copy.deepcopy(self.task_state), "obs": self._obs.copy(),
-                "last_action": self._last_action,
+                "last_action": self._last_action, "realism": self.realism_snapshot(),
                 "extra": copy.deepcopy(self.snapshot_extra())}
 
     def restore(self, snapshot: dict[str, Any]) -> None:
@@ -218,6 +225,7 @@ class Task(abc.ABC):
         self.task_state = copy.deepcopy(snapshot["task"])
         self._obs = snapshot["obs"].copy()
         self._last_action = tuple(snapshot["last_action"])
+        self.restore_realism(snapshot.get("realism"))
         self.after_restore(copy.deepcopy(snapshot["extra"]))
 
     def __getstate__(self) -> dict[str, Any]:

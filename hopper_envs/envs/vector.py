@@ -66,7 +66,7 @@ from hopper_envs.envs.base import HopperEnvBase, check_bool_mask, check_positive
 from hopper_envs.envs.batch_state import RowWriter, stack
 from hopper_envs.envs.step import (bad_state_warnings, clip_action, diverged,
                                    divergence_message, finish_step, reward_keys, step_info)
-from hopper_envs.envs.vector_looped import LoopedSteps, info_column
+from hopper_envs.envs.vector_looped import LoopedSteps, info_column, nested_info
 from hopper_envs.envs.vector_render import BatchRendering
 
 #: the MjData state fields a sub-env's reset copies into the batch
@@ -141,7 +141,13 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
             raise ValueError(f"looped=False: {env_class.__name__} has no batch view")
         self.batch = mujoco.batch.Batch(first.model, self.num_envs, nthread=int(nthread),
                                         persistent=self.looped)
-        self._bound = {name: self.batch.bind(name) for name in (*_STATE_FIELDS, "sensordata")}
+        #: what a sub-env's reset copies in: with actuator delays, their history too
+        self._state_fields = _STATE_FIELDS + (("history",) if first.model.nhistory else ())
+        self._bound = {name: self.batch.bind(name)
+                       for name in (*self._state_fields, "sensordata")}
+        #: realism (``hopper_envs.envs.realistic``): each sub-env's single env measures its
+        #: row of the observation and reports its draws, on its own generator
+        self._realism, self._sensing = first.realism_enabled, first.sensor_model is not None
         self._time = self._bound["time"]
         self._nu = first.model.nu
         self._ctrl_center, self._ctrl_half = first._ctrl_center, first._ctrl_half
@@ -234,7 +240,13 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
                 self._obs[i], self._infos[i] = obs, info
             return self._obs.copy(), self._stack_infos(self._infos)
         view = self._view
-        self._obs = _obs_rows(view.observe(), self.num_envs)
+        observation = _obs_rows(view.observe(), self.num_envs)
+        if self._sensing:  # the others keep what they measured last
+            kept = np.ones(self.num_envs, dtype=bool)
+            kept[ids] = False
+            observation[kept] = self._obs[kept]
+            self._measure_rows(observation, ids, first=True)
+        self._obs = observation
         info = step_info(view.task_info(), self._reward_keys, (0.0,) * len(self._reward_keys),
                          self._no_errors.copy())
         return self._obs.copy(), self._info(info)
@@ -253,7 +265,7 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
                 first[i] = env.reset(seed=seeds[i], options=options)
             else:
                 env.reset_state(seeds[i], options)
-            for name in _STATE_FIELDS:
+            for name in self._state_fields:
                 self._bound[name][i] = getattr(env.data, name)
         if not self.looped:
             self._view.set_batch_state(self._write_rows(
@@ -334,6 +346,10 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
         columns, reward, ended, info = finish_step(self._view, clipped, healthy, errors,
                                                    self._reward_keys, True, rows)
         observation = _obs_rows(columns, n)
+        if self._sensing:
+            if any_reset:
+                self._measure_rows(observation, np.flatnonzero(resetting), first=True)
+            self._measure_rows(observation, np.flatnonzero(stepping & healthy))
         if failed is not None:
             observation[failed] = self._obs[failed]
         if any_idle:
@@ -390,7 +406,16 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
             info["_" + key] = mask
         if floats:
             info.update(zip(float_keys, np.array(floats)))
+        if self._realism:
+            info["realism"] = nested_info([env.realism_info() for env in self.envs])
+            info["_realism"] = mask
         return info
+
+    def _measure_rows(self, observation: np.ndarray, ids, first: bool = False) -> None:
+        """Replace the rows ``ids`` of the true ``observation`` by what each sub-env's
+        sensors measure (``first``: the rows' first observation of an episode)."""
+        for i in ids:
+            observation[i] = self.envs[i].measure(observation[i], first)
 
     def close_extras(self, **kwargs) -> None:
         if getattr(self, "_renderer", None) is not None:

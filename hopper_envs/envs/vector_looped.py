@@ -26,6 +26,18 @@ def info_column(values: list) -> np.ndarray:
     return column
 
 
+def nested_info(infos: list[dict]) -> dict[str, Any]:
+    """The sub-envs' dicts of one info key (``info["realism"]``) as ``VectorEnv._add_info``
+    nests a dict: each entry a column (``info_column``), with its all-True ``_<entry>``
+    mask."""
+    out: dict[str, Any] = {}
+    mask = np.ones(len(infos), dtype=bool)
+    for key in infos[0]:
+        out[key] = info_column([info[key] for info in infos])
+        out["_" + key] = mask
+    return out
+
+
 class LoopedSteps:
     """``BatchedVectorEnv``'s step when looped, and the stacking of its sub-envs' infos."""
 
@@ -83,6 +95,8 @@ class LoopedSteps:
         rows = [info if info else fill for info in infos]
         out: dict[str, Any] = {}
         for key in fill:
-            out[key] = info_column([info[key] for info in rows])
+            values = [info[key] for info in rows]
+            out[key] = nested_info(values) if isinstance(values[0], dict) \
+                else info_column(values)
             out[f"_{key}"] = mask
         return out

@@ -138,6 +138,7 @@ class VerticalHopEnv(TailedHopperEnv):
         camera_name: str | None = None,
         default_camera_config: dict[str, float] | None = None,
         camera_id: int | None = None,
+        realism: Any = "ideal",
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         target_height_range = check_range("target_height_range", target_height_range, 0.0)
@@ -153,6 +154,7 @@ class VerticalHopEnv(TailedHopperEnv):
             reset_noise_scale=reset_noise_scale, render_mode=render_mode, width=width,
             height=height, camera_name=camera_name,
             default_camera_config=default_camera_config, camera_id=camera_id,
+            realism=realism,
         )
 
     @property

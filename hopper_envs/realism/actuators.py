@@ -59,7 +59,10 @@ class ActuatorModel:
         if unknown:
             raise RealismError(f"realism.motors: unknown actuator(s) {unknown}; the model's: "
                                f"{names}")
+        present = {actuator.name for actuator in spec.actuators}
         for name, motor in self.realism.motors.items():
+            if name not in present:
+                continue  # its joint is locked in this task (the preset names the robot's)
             i = full.actuator(name).id
             if actuator_kind(full, i) != _MOTOR:
                 raise RealismError(f"realism.motors[{name!r}]: a DC motor replaces an ideal "
