@@ -83,6 +83,7 @@ nav:
       - BipedWalkHZDPerturbed-v0: envs/BipedWalkHZDPerturbed-v0.md
   - Guides:
       - Vector environments: guides/vector-envs.md
+      - Realism (sim-to-real): guides/realism.md
       - Models: guides/models.md
       - Baselines: guides/baselines.md
       - Training (SB3, residual, imitation): guides/training.md

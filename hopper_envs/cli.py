@@ -22,15 +22,17 @@ PARSERS = {
     ("eval", "select"): "hopper_envs.eval.select:build_parser",
     ("eval", "curves"): "hopper_envs.eval.curves:build_parser",
     ("eval", "benchmark"): "hopper_envs.eval.benchmark:build_parser",
+    ("eval", "sweep"): "hopper_envs.eval.sweep:build_parser",
 }
 
 USAGE = """usage: hopper-envs {train,eval} ...
 
   hopper-envs train --env ID --algo ppo|sac [--residual] ...   train a policy
   hopper-envs eval [--env ID] [--policy ...] ...                evaluate baselines and policies
-  hopper-envs eval bench|select|curves|benchmark ...            speed benchmark, model
+  hopper-envs eval bench|select|curves|benchmark|sweep ...      speed benchmark, model
                                                                 selection, learning curves,
-                                                                the learning benchmark page
+                                                                the learning benchmark page,
+                                                                a robustness sweep
 
 Each takes --help."""
 

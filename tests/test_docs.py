@@ -285,9 +285,9 @@ def test_command_parses_with_exact_flags(path, command, inline):
         if not (inline and FRAGMENT.search(message[0])):
             pytest.fail(f"{_rel(path)}: `{command}` does not parse (exit {exit_.code}): "
                         f"{message[0]}")
-    head = tuple(argv[:2]) if argv[:2] in (["eval", "bench"], ["eval", "select"],
-                                           ["eval", "curves"], ["eval", "benchmark"]) \
-        else (argv[0],)
+    from hopper_envs.cli import PARSERS
+
+    head = tuple(argv[:2]) if tuple(argv[:2]) in PARSERS else (argv[0],)
     known = _option_strings(parse, head)
     flags = {w.split("=")[0] for w in argv if w.startswith("--")}
     assert flags <= known, (f"{_rel(path)}: `{command}`: not exact option strings "

@@ -187,11 +187,14 @@ class BipedWalkHZDEnv(ScalarCommandMixin, HopperEnvBase):
     | ``friction_range``     | pair or None | None    | foot-floor friction coefficient drawn per episode |
     | ``reset_noise_scale``  | float | 0.005          | half-width of the reset noise |
     | ``render_mode``, ``width``, ``height``, ``camera_name``, ``camera_id`` | | | as in the other envs (``side`` tracks the robot) |
+    | ``realism``   | str, ``Realism`` or dict | ``"ideal"`` | as in ``VerticalHop-v0`` (``"hardware"``: this robot's estimated levels) |
 
     ## Version History
 
     - v0: initial version (hopper_envs 0.1.0). ``fall_penalty`` and ``reward_fall`` added
       later (0 by default: the same rewards as before).
+    - v0, hopper_envs 0.2.0: ``realism`` added (default ``"ideal"``: the same episodes as
+      before, bit for bit).
     """
 
     #: the robot, for its realism presets (``hopper_envs.realism.presets``)

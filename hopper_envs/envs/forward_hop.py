@@ -155,11 +155,14 @@ class ForwardHopEnv(TailedHopperEnv):
     | ``friction_range``          | pair or None | None   | foot-floor friction coefficient drawn per episode |
     | ``reset_noise_scale``       | float | 0.01          | half-width of the reset noise |
     | ``render_mode``, ``width``, ``height``, ``camera_name``, ``camera_id`` | | | as in ``VerticalHop-v0`` |
+    | ``realism``   | str, ``Realism`` or dict | ``"ideal"`` | as in ``VerticalHop-v0`` (``"hardware"``: this robot's estimated levels) |
 
     ## Version History
 
     - v0: initial version (hopper_envs 0.1.0). ``fall_penalty`` and ``reward_fall`` added
       later in v0, default 0: the rewards are those of before, bit for bit.
+    - v0, hopper_envs 0.2.0: ``realism`` added (default ``"ideal"``: the same episodes as
+      before, bit for bit).
     """
 
     locked_joints = ("tail_slide",)

@@ -175,10 +175,13 @@ class TailReorient3DEnv(HopperEnvBase):
     | ``render_mode``, ``width``, ``height`` | | | as in ``VerticalHop-v0`` |
     | ``camera_name``           | str   | None: ``"track"`` | ``track`` (follows the robot) or ``fixed`` |
     | ``camera_id``             | int   | None        | as in ``VerticalHop-v0`` |
+    | ``realism``   | str, ``Realism`` or dict | ``"ideal"`` | as in ``VerticalHop-v0`` (``"hardware"``: this robot's estimated levels) |
 
     ## Version History
 
     - v0: initial version (hopper_envs 0.1.0).
+    - v0, hopper_envs 0.2.0: ``realism`` added (default ``"ideal"``: the same episodes as
+      before, bit for bit).
     """
 
     #: the robot, for its realism presets (``hopper_envs.realism.presets``)

@@ -28,12 +28,13 @@ def info_column(values: list) -> np.ndarray:
 
 def nested_info(infos: list[dict]) -> dict[str, Any]:
     """The sub-envs' dicts of one info key (``info["realism"]``) as ``VectorEnv._add_info``
-    nests a dict: each entry a column (``info_column``), with its all-True ``_<entry>``
-    mask."""
+    nests a dict: each entry a column, with its ``_<entry>`` mask of the sub-envs that
+    have it (a sub-env not reset yet has none: its entry is 0)."""
     out: dict[str, Any] = {}
-    mask = np.ones(len(infos), dtype=bool)
-    for key in infos[0]:
-        out[key] = info_column([info[key] for info in infos])
+    for key in dict.fromkeys(k for info in infos for k in info):
+        mask = np.array([key in info for info in infos])
+        fill = next(info[key] for info in infos if key in info)
+        out[key] = info_column([info.get(key, 0 * fill) for info in infos])
         out["_" + key] = mask
     return out
 

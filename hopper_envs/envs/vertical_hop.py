@@ -104,10 +104,13 @@ class VerticalHopEnv(TailedHopperEnv):
     | ``width``, ``height``   | int   | 480                          | render size, pixels |
     | ``camera_name``         | str   | None: ``"side"``             | ``side`` (tracking) or ``fixed`` |
     | ``camera_id``           | int   | None                         | the camera by index (-1: the free camera), instead of ``camera_name`` |
+    | ``realism``             | str, ``Realism`` or dict | ``"ideal"``   | sim-to-real: actuator models, latency, sensor noise and bias (``"ideal"``: none; ``"hardware"``; ``hopper_envs.realism``, docs/guides/realism.md) |
 
     ## Version History
 
     - v0: initial version (hopper_envs 0.1.0).
+    - v0, hopper_envs 0.2.0: ``realism`` added (default ``"ideal"``: the same episodes as
+      before, bit for bit).
     """
 
     locked_joints = ("rootx", "rooty", "hip", "tail_slide")

@@ -1,7 +1,7 @@
-"""``python -m hopper_envs.eval [bench|select|curves|benchmark] ...`` (``hopper-envs eval ...``;
-``python -m eval ...`` from a checkout): evaluation (default), the steps/s benchmark, model
-selection on the validation seeds, training runs' learning curves, or the generated
-learning benchmark page."""
+"""``python -m hopper_envs.eval [bench|select|curves|benchmark|sweep] ...``
+(``hopper-envs eval ...``; ``python -m eval ...`` from a checkout): evaluation (default), the steps/s benchmark, model
+selection on the validation seeds, training runs' learning curves, the generated
+learning benchmark page, or a robustness sweep over one realism parameter."""
 
 import os
 import sys
@@ -14,7 +14,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 SUBCOMMANDS = {"bench": "hopper_envs.eval.bench", "select": "hopper_envs.eval.select",
-               "curves": "hopper_envs.eval.curves", "benchmark": "hopper_envs.eval.benchmark"}
+               "curves": "hopper_envs.eval.curves", "benchmark": "hopper_envs.eval.benchmark",
+               "sweep": "hopper_envs.eval.sweep"}
 
 
 def main(argv=None) -> int:
