@@ -156,3 +156,50 @@ def test_an_action_delay_holds_the_command_back():
         env.step(np.array([0.5]))
         forces.append(env.data.actuator_force[tail])
     assert forces[0] == 0.0 and forces[1] == 0.0 and forces[2] == pytest.approx(5.0)
+
+
+@pytest.mark.parametrize("env_id", ["hopper_envs/ForwardHop-v0", "hopper_envs/TailReorient3D-v0"])
+def test_reset_options_fix_the_draws_and_replay_an_episode(env_id):
+    env = gym.make(env_id, realism="hardware").unwrapped
+    _, info = env.reset(seed=1)
+    drawn = info["realism"]
+    actions = _actions(env, 20)
+    first = [env.step(a)[0] for a in actions]
+    _, again = env.reset(seed=2, options={"realism": drawn})
+    assert again["realism"] == drawn  # every draw fixed: another seed, the same draws
+    name = next(k for k in drawn if k.startswith("strength_"))
+    _, one = env.reset(seed=1, options={"realism": {name: 0.5}})
+    assert one["realism"][name] == 0.5
+    assert {k: v for k, v in one["realism"].items() if k != name} \
+        == {k: v for k, v in drawn.items() if k != name}
+    env.reset(seed=1, options={"realism": drawn})
+    np.testing.assert_array_equal(first, [env.step(a)[0] for a in actions])
+
+
+@pytest.mark.parametrize("options, named", [
+    ({"realism": {"strength_knee": 1.0}}, "realism draws ['strength_knee'] unknown"),
+    ({"realism": {"action_delay": 0.01}}, "beyond the longest delay"),
+    ({"realism": {"action_delay": -0.001}}, "must be a finite number"),
+    ({"realism": [1.0]}, "must be a dict of draws"),
+])
+def test_bad_realism_options_change_nothing(options, named):
+    env = gym.make("hopper_envs/ForwardHop-v0", realism="hardware").unwrapped
+    env.reset(seed=1)
+    env.step(np.zeros(2))
+    before = env.snapshot()
+    with pytest.raises(RealismError, match=named.replace("[", r"\[").replace("]", r"\]")):
+        env.reset(seed=3, options=options)
+    after = env.snapshot()
+    np.testing.assert_array_equal(before["physics"], after["physics"])
+    assert before["np_random"] == after["np_random"]
+    with pytest.raises(RealismError, match="realism is ideal"):
+        gym.make("hopper_envs/ForwardHop-v0").reset(options={"realism": {}})
+
+
+def test_the_vector_env_takes_the_same_realism_options():
+    venv = gym.make_vec("hopper_envs/ForwardHop-v0", num_envs=2,
+                        vectorization_mode="vector_entry_point", realism="hardware")
+    _, info = venv.reset(seed=0, options={"realism": {"action_delay": 0.002}})
+    np.testing.assert_array_equal(info["realism"]["action_delay"], [0.002, 0.002])
+    with pytest.raises(RealismError):
+        venv.reset(seed=0, options={"realism": {"strength_knee": 1.0}})

@@ -343,18 +343,19 @@ class HopperEnvBase(RealismHooks, Task, MujocoEnv):
         keyframe, the command, the randomised model, the noise and the task state. (A
         native vector env resets its sub-envs' simulations with it, and reads their
         observations and infos from its batch.)"""
-        command = self.command_from_options(options)  # validated before touching state
+        options, fixed = self.realism_options(options)  # validated before touching state
+        command = self.command_from_options(options)
         super(MujocoEnv, self).reset(seed=seed)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self._start_key)
         if command is None:
             command = self.sample_command()
         self.randomize_dynamics()
-        self.draw_actuators(seeded=seed is not None)
+        self.draw_actuators(seeded=seed is not None, fixed=fixed)
         self.apply_reset_noise()
         mujoco.mj_forward(self.model, self.data)
         self._last_action = (0.0,) * self.model.nu
         self.init_task(command)
-        self.reset_sensors()
+        self.reset_sensors(fixed)
 
     def apply_reset_noise(self) -> None:
         """The start state's noise: uniform in ``[-reset_noise_scale, reset_noise_scale]`` on

@@ -15,6 +15,8 @@ an ``info`` key: the env runs exactly as it did without realism. Otherwise:
 * every observation the env returns is the sensors' measurement of the true one;
 * ``info["realism"]`` holds the episode's draws (flat: ``strength_<actuator>``,
   ``action_delay``, ``bias_<entry>``, ``delay_<entry>``, ...), for an asymmetric critic;
+  ``reset(options={"realism": {...}})`` fixes any of them by the same names (an episode's
+  ``info["realism"]`` replays its draws);
 * a snapshot (and so pickling) keeps the draws and the sensors' state.
 """
 
@@ -115,7 +117,51 @@ class RealismHooks:
             self.actuator_model is not None and self.actuator_model.draws)
 
     # -- reset ---------------------------------------------------------------------------
-    def draw_actuators(self, seeded: bool) -> None:
+    def realism_options(self, options: dict | None) -> tuple[dict | None, dict]:
+        """Split ``reset``'s options into the task's and the fixed realism draws
+        (``options["realism"]``, checked: ``RealismError`` names an unknown draw or a value
+        that is not a finite number, before any state changes)."""
+        if not options or "realism" not in options:
+            return options, {}
+        task_options = {k: v for k, v in options.items() if k != "realism"}
+        fixed = options["realism"]
+        if not self.realism_enabled:
+            raise RealismError("reset options: 'realism' fixes realism draws, and this env's "
+                               "realism is ideal (it draws nothing)")
+        if not isinstance(fixed, dict):
+            raise RealismError(f"reset options: 'realism' must be a dict of draws by name, "
+                               f"got {fixed!r}")
+        known = self._draw_names()
+        unknown = sorted(set(fixed) - set(known))
+        if unknown:
+            raise RealismError(f"reset options: realism draws {unknown} unknown; this env "
+                               f"draws {sorted(known)}")
+        for key, value in fixed.items():
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+                    or not np.isfinite(value) or value < 0 and not key.startswith("bias_"):
+                raise RealismError(f"reset options: realism[{key!r}]={value!r} must be a "
+                                   "finite number (>= 0 but for a bias)")
+        longest = {"action_delay": self.realism.action_delay.max_delay}
+        if self.sensor_model is not None:
+            longest.update((k, (self.sensor_model.depth - 1) * self.dt) for k in known
+                           if k.startswith("delay_"))
+        for key, value in fixed.items():
+            if key in longest and round(value / self.dt, 9) > round(longest[key] / self.dt, 9):
+                raise RealismError(f"reset options: realism[{key!r}]={value} is beyond the "
+                                   f"longest delay this realism allows ({longest[key]} s)")
+        return task_options or None, dict(fixed)
+
+    def _draw_names(self) -> set[str]:
+        """The names of the draws ``info["realism"]`` reports (and options can fix)."""
+        names: set[str] = set()
+        if self.actuator_model is not None and self.actuator_model.draws:
+            rng = np.random.default_rng(0)  # a throwaway draw, for its names only
+            names |= set(self.actuator_model.info(self.actuator_model.draw(rng)))
+        if self.sensor_model is not None:
+            names |= self.sensor_model.draw_names(self.observation_layout)
+        return names
+
+    def draw_actuators(self, seeded: bool, fixed: dict | None = None) -> None:
         """At a reset, after the dynamics draw: the actuators' episode draw, on the model;
         ``seeded``: the reset seeded ``np_random`` (``realism_random`` starts again)."""
         if not self.realism_enabled:
@@ -124,16 +170,19 @@ class RealismHooks:
             self.realism_random = realism_generator(self.np_random)
         model = self.actuator_model
         if model.draws:
-            draw = model.draw(self.realism_random)
+            draw = model.fix(model.draw(self.realism_random), fixed or {})
             model.apply(draw)
             self.realism_state = RealismState(actuators=draw)
         else:
             self.realism_state = RealismState()
 
-    def reset_sensors(self) -> None:
-        """At a reset, after the task state: the sensors' episode draw."""
+    def reset_sensors(self, fixed: dict | None = None) -> None:
+        """At a reset, after the task state: the sensors' episode draw (``fixed``: draws
+        by name that replace theirs)."""
         if self.sensor_model is not None:
-            self.realism_state.sensors = self.sensor_model.reset(self.realism_random)
+            state = self.sensor_model.reset(self.realism_random)
+            self.realism_state.sensors = self.sensor_model.fix(
+                state, fixed or {}, self.observation_layout, self.dt)
 
     # -- step ----------------------------------------------------------------------------
     def measure(self, observation: np.ndarray, first: bool = False) -> np.ndarray:

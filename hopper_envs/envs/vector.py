@@ -228,7 +228,7 @@ class BatchedVectorEnv(BatchRendering, LoopedSteps, VectorEnv):
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed: {len(seeds)} seeds for {self.num_envs} sub-envs")
         for i in ids:  # validate before touching any state
-            self.envs[i].command_from_options(options)
+            self.envs[i].command_from_options(self.envs[i].realism_options(options)[0])
         if integer_seed:  # np_random and np_random_seed, as Gymnasium's native vector envs
             super().reset(seed=int(seed))
         first = self._reset_ids(ids, seeds, options or None)

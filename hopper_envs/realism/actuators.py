@@ -125,6 +125,23 @@ class ActuatorModel:
             if delay.max_delay > delay.min_delay else float(delay.min_delay)
         return out
 
+    def fix(self, draw: dict, fixed: dict[str, float]) -> dict:
+        """``draw`` with the values ``fixed`` names (``info``'s names) in place of its own."""
+        draw = {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in draw.items()}
+        for j, name in enumerate(self.names):
+            draw["strength"][j] = fixed.get(f"strength_{name}", draw["strength"][j])
+        for j, i in enumerate(self._servos):
+            draw["stiffness"][j] = fixed.get(f"stiffness_{self.names[i]}", draw["stiffness"][j])
+            draw["damping"][j] = fixed.get(f"damping_{self.names[i]}", draw["damping"][j])
+        if "action_delay" in fixed:
+            delay = float(fixed["action_delay"])
+            if delay > self.realism.action_delay.max_delay:
+                raise RealismError(f"reset options: realism['action_delay']={delay} is beyond "
+                                   f"the model's history (max_delay "
+                                   f"{self.realism.action_delay.max_delay} s)")
+            draw["delay"] = delay
+        return draw
+
     def apply(self, draw: dict[str, np.ndarray | float]) -> None:
         """Set the model to its nominal actuators x ``draw``."""
         m = self.model

@@ -156,6 +156,26 @@ class SensorModel:
         rows = (state.head - state.lags) % self.depth
         return state.ring[rows, self._columns]
 
+    def draw_names(self, layout) -> set[str]:
+        """The names of the draws ``info`` reports: ``bias_<entry>``, ``delay_<entry>``."""
+        return ({f"bias_{layout.names[i]}" for i in np.union1d(self._biased, self._walking)}
+                | {f"delay_{layout.names[i]}" for i in self._delayed})
+
+    def fix(self, state: SensorState, fixed: dict[str, float], layout, dt: float) -> SensorState:
+        """``state`` with the draws ``fixed`` names (``info``'s names) in place of its own;
+        a fixed delay is rounded to control steps and may not exceed the delay line."""
+        for key, value in fixed.items():
+            kind, _, entry = key.partition("_")
+            if kind == "bias" and entry in layout.index:
+                state.bias[layout.index[entry]] = float(value)
+            elif kind == "delay" and entry in layout.index:
+                lag = round(float(value) / dt)
+                if lag >= self.depth:
+                    raise RealismError(f"reset options: realism[{key!r}]={value} is beyond "
+                                       f"the sensor's delay line ({(self.depth - 1) * dt} s)")
+                state.lags[layout.index[entry]] = lag
+        return state
+
     def info(self, state: SensorState, layout, dt: float) -> dict[str, float]:
         """The episode's draws for ``info["realism"]``: ``bias_<entry>`` (now, in the
         entry's unit) and ``delay_<entry>`` (s) of each biased or delayed entry."""
