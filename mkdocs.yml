@@ -106,6 +106,8 @@ nav:
       - reports/2026-12-21-vector-env-notes.md
       - reports/2026-12-21-results-notes.md
       - reports/2026-12-21-benchmark-log.md
+      - reports/2026-12-22-from-scratch.md
+      - reports/2026-12-22-realism-sweeps.md
   - References: references.md
   - API reference:
       - hopper_envs: api/hopper_envs.md
