@@ -100,11 +100,7 @@ class RealismHooks:
         if not self.realism_enabled:
             return
         seconds = episode_seconds(type(self), self.dt)
-        delay = self.realism.action_delay.max_delay
-        if seconds is not None and delay >= seconds:
-            raise RealismError(f"realism.action_delay.max_delay={delay} s reaches the "
-                               f"episode's end ({seconds} s)")
-        self.actuator_model.bind(self.model)
+        self.actuator_model.bind(self.model, seconds)
         check_sensor_classes(self.sensor_classes, self.observation_layout, type(self).__name__)
         sensors = SensorModel(self.realism, self.observation_layout, self.sensor_classes,
                               self.dt, seconds)
@@ -141,22 +137,17 @@ class RealismHooks:
                     or not np.isfinite(value) or value < 0 and not key.startswith("bias_"):
                 raise RealismError(f"reset options: realism[{key!r}]={value!r} must be a "
                                    "finite number (>= 0 but for a bias)")
-        longest = {"action_delay": self.realism.action_delay.max_delay}
+        if self.actuator_model.draws:
+            self.actuator_model.check_fixed(fixed, self.dt)
         if self.sensor_model is not None:
-            longest.update((k, (self.sensor_model.depth - 1) * self.dt) for k in known
-                           if k.startswith("delay_"))
-        for key, value in fixed.items():
-            if key in longest and round(value / self.dt, 9) > round(longest[key] / self.dt, 9):
-                raise RealismError(f"reset options: realism[{key!r}]={value} is beyond the "
-                                   f"longest delay this realism allows ({longest[key]} s)")
+            self.sensor_model.check_fixed(fixed, self.dt)
         return task_options or None, dict(fixed)
 
     def _draw_names(self) -> set[str]:
         """The names of the draws ``info["realism"]`` reports (and options can fix)."""
         names: set[str] = set()
-        if self.actuator_model is not None and self.actuator_model.draws:
-            rng = np.random.default_rng(0)  # a throwaway draw, for its names only
-            names |= set(self.actuator_model.info(self.actuator_model.draw(rng)))
+        if self.actuator_model.draws:
+            names |= self.actuator_model.draw_names()
         if self.sensor_model is not None:
             names |= self.sensor_model.draw_names(self.observation_layout)
         return names

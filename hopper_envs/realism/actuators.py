@@ -39,15 +39,10 @@ class ActuatorModel:
 
     Args:
         realism: the env's ``Realism``.
-        episode_seconds: the episode's length, s (no delay may reach it); None: unchecked.
     """
 
-    def __init__(self, realism: Realism, episode_seconds: float | None = None):
+    def __init__(self, realism: Realism):
         self.realism = realism
-        delay = realism.action_delay
-        if episode_seconds is not None and delay.max_delay >= episode_seconds:
-            raise RealismError(f"realism.action_delay.max_delay={delay.max_delay} s reaches "
-                               f"the episode's end ({episode_seconds} s)")
         self.model: mujoco.MjModel | None = None
 
     # -- at load -----------------------------------------------------------------------
@@ -86,8 +81,14 @@ class ActuatorModel:
                 actuator.nsample, actuator.delay = samples, 0.0
 
     # -- per episode -------------------------------------------------------------------
-    def bind(self, model: mujoco.MjModel) -> None:
-        """Remember ``model``'s nominal actuator parameters (after the load's edits)."""
+    def bind(self, model: mujoco.MjModel, episode_seconds: float | None = None) -> None:
+        """Remember ``model``'s nominal actuator parameters (after the load's edits);
+        ``episode_seconds``: the episode's length, s, which no delay may reach (None:
+        unchecked)."""
+        delay = self.realism.action_delay.max_delay
+        if episode_seconds is not None and delay >= episode_seconds:
+            raise RealismError(f"realism.action_delay.max_delay={delay} s reaches the "
+                               f"episode's end ({episode_seconds} s)")
         self.model = model
         self.kinds = [actuator_kind(model, i) for i in range(model.nu)]
         self.names = [model.actuator(i).name for i in range(model.nu)]
@@ -125,8 +126,25 @@ class ActuatorModel:
             if delay.max_delay > delay.min_delay else float(delay.min_delay)
         return out
 
+    def draw_names(self) -> set[str]:
+        """The names of the draws ``info`` reports (and reset options can fix)."""
+        servos = [self.names[i] for i in self._servos]
+        return ({f"strength_{n}" for n in self.names} | {f"stiffness_{n}" for n in servos}
+                | {f"damping_{n}" for n in servos} | {"action_delay"})
+
+    def check_fixed(self, fixed: dict[str, float], dt: float) -> None:
+        """``RealismError`` for a fixed ``action_delay`` beyond ``max_delay`` (the model's
+        delay history holds no more), compared in control steps of ``dt``."""
+        longest = self.realism.action_delay.max_delay
+        if "action_delay" in fixed \
+                and round(fixed["action_delay"] / dt, 9) > round(longest / dt, 9):
+            raise RealismError(f"reset options: realism['action_delay']="
+                               f"{fixed['action_delay']} is beyond the longest delay this "
+                               f"realism allows ({longest} s)")
+
     def fix(self, draw: dict, fixed: dict[str, float]) -> dict:
-        """``draw`` with the values ``fixed`` names (``info``'s names) in place of its own."""
+        """``draw`` with the values ``fixed`` names (``info``'s names) in place of its own
+        (``check_fixed`` checked them)."""
         draw = {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in draw.items()}
         for j, name in enumerate(self.names):
             draw["strength"][j] = fixed.get(f"strength_{name}", draw["strength"][j])
@@ -134,12 +152,7 @@ class ActuatorModel:
             draw["stiffness"][j] = fixed.get(f"stiffness_{self.names[i]}", draw["stiffness"][j])
             draw["damping"][j] = fixed.get(f"damping_{self.names[i]}", draw["damping"][j])
         if "action_delay" in fixed:
-            delay = float(fixed["action_delay"])
-            if delay > self.realism.action_delay.max_delay:
-                raise RealismError(f"reset options: realism['action_delay']={delay} is beyond "
-                                   f"the model's history (max_delay "
-                                   f"{self.realism.action_delay.max_delay} s)")
-            draw["delay"] = delay
+            draw["delay"] = float(fixed["action_delay"])
         return draw
 
     def apply(self, draw: dict[str, np.ndarray | float]) -> None:

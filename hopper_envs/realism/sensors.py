@@ -161,19 +161,24 @@ class SensorModel:
         return ({f"bias_{layout.names[i]}" for i in np.union1d(self._biased, self._walking)}
                 | {f"delay_{layout.names[i]}" for i in self._delayed})
 
+    def check_fixed(self, fixed: dict[str, float], dt: float) -> None:
+        """``RealismError`` for a fixed ``delay_<entry>`` beyond the delay line
+        (``depth - 1`` control steps)."""
+        longest = (self.depth - 1) * dt
+        for key, value in fixed.items():
+            if key.startswith("delay_") and round(value / dt, 9) > round(longest / dt, 9):
+                raise RealismError(f"reset options: realism[{key!r}]={value} is beyond the "
+                                   f"longest delay this realism allows ({longest} s)")
+
     def fix(self, state: SensorState, fixed: dict[str, float], layout, dt: float) -> SensorState:
-        """``state`` with the draws ``fixed`` names (``info``'s names) in place of its own;
-        a fixed delay is rounded to control steps and may not exceed the delay line."""
+        """``state`` with the draws ``fixed`` names (``info``'s names) in place of its own
+        (``check_fixed`` checked them); a fixed delay is rounded to control steps."""
         for key, value in fixed.items():
             kind, _, entry = key.partition("_")
             if kind == "bias" and entry in layout.index:
                 state.bias[layout.index[entry]] = float(value)
             elif kind == "delay" and entry in layout.index:
-                lag = round(float(value) / dt)
-                if lag >= self.depth:
-                    raise RealismError(f"reset options: realism[{key!r}]={value} is beyond "
-                                       f"the sensor's delay line ({(self.depth - 1) * dt} s)")
-                state.lags[layout.index[entry]] = lag
+                state.lags[layout.index[entry]] = round(float(value) / dt)
         return state
 
     def info(self, state: SensorState, layout, dt: float) -> dict[str, float]:
